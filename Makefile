@@ -1,0 +1,34 @@
+# iisim: two commands on a fresh machine.
+#   make demo   set up .venv and reproduce the paper (report in results/paper)
+#   make test   set up .venv and run the test suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test calibrate bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+# Reinstall when the package metadata or the pinned versions change.
+$(STAMP): $(BIN)/python pyproject.toml constraints.txt
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[test]"
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/iisim simulate polaris-mace --out results/polaris-mace --force
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+# The slow statistical check of posterior calibration (issue 3).
+calibrate: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_simulate.py
+
+clean:
+	rm -rf $(VENV) results build src/*.egg-info

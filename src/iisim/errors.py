@@ -1,0 +1,24 @@
+"""Project error classes.
+
+Every problem with user input (a scenario file, a command-line override, an observation
+table) is raised as :class:`ConfigError`, whose message names the field, the value given
+and what is allowed. The CLI turns it into one line on stderr and exit status 2.
+"""
+
+
+class IisimError(Exception):
+    """Base class of iisim's own errors."""
+
+
+class ConfigError(IisimError, ValueError):
+    """Invalid user input: the message names the field, its value and what is allowed."""
+
+    def __init__(self, field: str, value, allowed: str):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field}: got {value!r}; {allowed}")
+
+
+class DataError(IisimError, ValueError):
+    """An observation table or run directory that cannot be used."""

@@ -1,3 +1,36 @@
-"""iisim: simulate and analyse stellar intensity-interferometry observations."""
+"""iisim: simulate and analyse stellar intensity-interferometry observations.
+
+Quick use::
+
+    import iisim
+    scenario = iisim.load_scenario("polaris-mace")      # a preset name or a TOML file
+    table = iisim.simulate(scenario)                      # astropy Table, one row per point
+    result = iisim.infer(table, scenario)                 # posteriors, ln Z, Cramer-Rao
+"""
 
 __version__ = "0.1.0"
+
+from iisim.errors import ConfigError, DataError, IisimError  # noqa: E402
+from iisim.scenario.load import list_presets, load_scenario  # noqa: E402
+from iisim.simulate import simulate  # noqa: E402
+
+
+def infer(observations, scenario, **kwargs):
+    """Posterior of the scenario's free parameters given an observation table.
+
+    See :func:`iisim.inference.infer` (imported lazily: it needs the inference extras).
+    """
+    from iisim.inference import infer as _infer
+
+    return _infer(observations, scenario, **kwargs)
+
+
+def forecast(scenario):
+    """Cramer-Rao forecast of the free parameters; see :func:`iisim.inference.forecast`."""
+    from iisim.inference import forecast as _forecast
+
+    return _forecast(scenario)
+
+
+__all__ = ["ConfigError", "DataError", "IisimError", "__version__", "forecast", "infer",
+           "list_presets", "load_scenario", "simulate"]

@@ -1,0 +1,89 @@
+"""The command line, called through its entry point with argument lists."""
+
+import json
+import tomllib
+
+import pytest
+from astropy.table import Table
+
+from iisim.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_presets_lists_one_line_each(capsys):
+    code, out, _ = run(capsys, "presets")
+    assert code == 0
+    lines = out.strip().splitlines()
+    assert len(lines) >= 2 and lines[0].startswith("polaris-mace ")
+
+
+def test_show_prints_loadable_toml(capsys):
+    code, out, _ = run(capsys, "show", "polaris-tactic", "--set", "campaign.nights=2")
+    assert code == 0
+    raw = tomllib.loads(out)
+    assert raw["campaign"]["nights"] == 2 and raw["star"]["radius_ls"] == 87.02
+
+
+def test_simulate_writes_the_run_directory(capsys, tmp_path):
+    out_dir = tmp_path / "run"
+    code, out, _ = run(capsys, "simulate", "polaris-mace", "--out", str(out_dir),
+                       "--set", "campaign.nights=2", "--seed", "5")
+    assert code == 0, out
+    assert "total SNR" in out
+    table = Table.read(out_dir / "observations.ecsv")
+    assert len(table) == 2 * 40 * 6 and table["uv_dist"].unit == "m"
+    meta = json.loads((out_dir / "run.json").read_text())
+    assert meta["seed"] == 5 and meta["iisim_version"]
+    assert meta["n_points"] == len(table) and meta["dropped_points"] == 0
+    assert set(meta["snr_per_baseline"]) == set(table["baseline"])
+    assert meta["sigma_per_baseline"]["P1-P2"] == pytest.approx(table["sigma"][0])
+    scenario = tomllib.loads((out_dir / "scenario.toml").read_text())
+    assert scenario["simulation"]["seed"] == 5 and scenario["campaign"]["nights"] == 2
+    figures = {p.name for p in (out_dir / "figures").iterdir()}
+    assert {"flux_spectrum.png", "flux_spectrum.pdf", "layout_uv.png"} <= figures
+
+
+def test_simulate_refuses_a_non_empty_directory_unless_forced(capsys, tmp_path):
+    out_dir = tmp_path / "run"
+    out_dir.mkdir()
+    (out_dir / "keep.txt").write_text("x")
+    args = ("simulate", "polaris-tactic", "--out", str(out_dir), "--no-figures",
+            "--set", "campaign.nights=1")
+    code, _, err = run(capsys, *args)
+    assert code == 2 and "--out" in err and "--force" in err
+    assert (out_dir / "keep.txt").exists()
+    code, _, _ = run(capsys, *args, "--force")
+    assert code == 0 and not (out_dir / "keep.txt").exists()
+    assert (out_dir / "observations.ecsv").exists()
+
+
+def test_bad_input_gives_one_line_and_exit_2(capsys, tmp_path):
+    code, out, err = run(capsys, "simulate", "polaris-mace", "--out", str(tmp_path / "r"),
+                         "--set", "star.radius_ls=-3")
+    assert code == 2
+    assert err.strip() == "iisim: error: star.radius_ls: got -3.0; must be a finite " \
+                          "number > 0 (light-seconds)"
+    assert not (tmp_path / "r").exists()
+
+
+def test_failure_leaves_no_half_written_directory(capsys, tmp_path, monkeypatch):
+    import iisim.plots.simulation as figs
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(figs, "simulation_figures", broken)
+    with pytest.raises(RuntimeError):
+        main(["simulate", "polaris-tactic", "--out", str(tmp_path / "r"),
+              "--set", "campaign.nights=1"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unknown_scenario_file(capsys, tmp_path):
+    code, _, err = run(capsys, "show", str(tmp_path / "missing.toml"))
+    assert code == 2 and "not a preset name or an existing TOML file" in err

@@ -1,0 +1,173 @@
+"""Scenario files: presets load, round-trip, and every bad input names its field."""
+
+import copy
+
+import pytest
+
+from iisim.errors import ConfigError
+from iisim.scenario.load import (
+    apply_overrides, list_presets, load_scenario, read_source, scenario_from_dict,
+    write_scenario,
+)
+
+
+@pytest.fixture(params=["polaris-mace", "polaris-tactic"])
+def preset(request):
+    return request.param
+
+
+def test_presets_are_listed_with_descriptions():
+    presets = list_presets()
+    assert set(presets) >= {"polaris-mace", "polaris-tactic"}
+    assert all(text for text in presets.values())
+
+
+def test_preset_values_from_the_paper(preset):
+    s = load_scenario(preset)
+    assert s.star.temperature_k == 6015.0
+    assert s.star.radius_ls == 87.02 and s.star.distance_ls == 1e10
+    assert s.star.period_d == 4.0
+    assert s.detector.wavelength_nm == 570.0 and s.detector.bandwidth_nm == 1.0
+    assert s.campaign.n_nights == 15 and s.campaign.hours_per_night == 10.0
+    assert s.campaign.averaging_min == 15.0
+    assert all(a.area_m2 == 2.0 for a in s.apertures.apertures)
+    assert s.star.ra_deg == pytest.approx(37.954542, abs=1e-6)
+    assert s.star.dec_deg == pytest.approx(89.264111, abs=1e-6)
+
+
+def test_mace_and_tactic_arrays():
+    mace, tactic = load_scenario("polaris-mace"), load_scenario("polaris-tactic")
+    assert mace.apertures.kind == "dish" and len(mace.apertures.apertures) == 4
+    assert mace.detector.time_resolution_ns == 1.0 and mace.detector.channels == 1
+    assert tactic.apertures.kind == "telescopes" and len(tactic.apertures.apertures) == 3
+    assert tactic.detector.time_resolution_ns == 3.0 and tactic.detector.channels == 2
+    pos = tactic.apertures.positions_m()
+    sides = [((pos[i] - pos[j]) ** 2).sum() ** 0.5 for i, j in [(0, 1), (0, 2), (1, 2)]]
+    assert sides == pytest.approx([20.0] * 3, abs=1e-5)
+
+
+def test_resolved_scenario_round_trips(preset, tmp_path):
+    s = load_scenario(preset)
+    write_scenario(s, tmp_path / "s.toml")
+    assert load_scenario(tmp_path / "s.toml") == s
+
+
+def test_overrides_change_values_and_parse_toml():
+    s = load_scenario("polaris-mace", ["campaign.nights=3", "star.sin_amplitudes_ls=[1.0]",
+                                       'simulation.visibility="paper-literal"',
+                                       "apertures.panel[0].x_m=-4.0"])
+    assert s.campaign.n_nights == 3 and s.star.sin_amplitudes_ls == (1.0,)
+    assert s.simulation.visibility == "paper-literal"
+    assert s.apertures.apertures[0].x_m == -4.0
+
+
+def test_t0_defaults_to_campaign_start():
+    raw = read_source("polaris-tactic")
+    del raw["star"]["t0_mjd"]
+    s = scenario_from_dict(raw)
+    assert s.star.t0_mjd == s.campaign.windows_mjd[0][0]
+
+
+def test_explicit_night_windows():
+    raw = read_source("polaris-tactic")
+    for key in ("start_utc", "nights", "hours_per_night"):
+        del raw["campaign"][key]
+    raw["campaign"]["nights_utc"] = [["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
+                                     ["2025-11-03T15:00:00", "2025-11-03T16:00:00"]]
+    s = scenario_from_dict(raw)
+    mjd, night = s.campaign.point_times_mjd()
+    assert len(mjd) == 8 + 4 and list(night).count(1) == 4
+
+
+def _edit(path, value, preset="polaris-mace"):
+    """Raw preset with one dotted key set (value DELETE removes it)."""
+    raw = copy.deepcopy(read_source(preset))
+    *parents, last = path.split(".")
+    node = raw
+    for part in parents:
+        node = node[int(part)] if part.isdigit() else node[part]
+    if value is DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return raw
+
+
+DELETE = object()
+
+BAD = [
+    # (preset, dotted key, bad value, field named in the message, words of the message)
+    ("polaris-mace", "star.colour", "red", "star.colour", "unknown key"),
+    ("polaris-mace", "star.radius_ls", DELETE, "star.radius_ls", "required"),
+    ("polaris-mace", "star.radius_ls", "big", "star.radius_ls", "must be a number"),
+    ("polaris-mace", "star.radius_ls", -1.0, "star.radius_ls", "> 0"),
+    ("polaris-mace", "star.radius_ls", 0.0, "star.radius_ls", "> 0"),
+    ("polaris-mace", "star.temperature_k", -5.0, "star.temperature_k", "> 0"),
+    ("polaris-mace", "star.period_d", 0, "star.period_d", "> 0"),
+    ("polaris-mace", "star.dec", "north", "star.dec", "angle"),
+    ("polaris-mace", "star.sin_amplitudes_ls", [1.0, 2.0], "star.cos_amplitudes_ls",
+     "as many entries"),
+    ("polaris-mace", "star.sin_amplitudes_ls", [90.0], "star.sin_amplitudes_ls",
+     "less than radius_ls"),
+    ("polaris-mace", "site.latitude_deg", 95.0, "site.latitude_deg", "<= 90"),
+    ("polaris-mace", "site.latitude_deg", -91.0, "site.latitude_deg", ">= -90"),
+    ("polaris-mace", "apertures.panel.0.area_m2", 0.0, "apertures.panel[0].area_m2", "> 0"),
+    ("polaris-mace", "apertures.panel.0.area_m2", -2.0, "apertures.panel[0].area_m2", "> 0"),
+    ("polaris-mace", "apertures.panel.0.x_m", 9.8, "apertures.panel[0]", "outside the dish"),
+    ("polaris-mace", "apertures.panel.1.x_m", -3.0, "apertures.panel[1]", "overlaps panel P1"),
+    ("polaris-mace", "apertures.kind", "mirror", "apertures.kind", "allowed values"),
+    ("polaris-tactic", "apertures.telescope.2.east_m", -8.0, "apertures.telescope[2]",
+     "overlap"),
+    ("polaris-mace", "detector.time_resolution_ns", 0.0, "detector.time_resolution_ns", "> 0"),
+    ("polaris-mace", "detector.channels", 0, "detector.channels", ">= 1"),
+    ("polaris-mace", "detector.channels", 1.5, "detector.channels", "whole number"),
+    ("polaris-mace", "detector.quantum_efficiency", 1.5, "detector.quantum_efficiency", "<= 1"),
+    ("polaris-mace", "campaign.nights", 0, "campaign.nights", ">= 1"),
+    ("polaris-mace", "campaign.hours_per_night", -1.0, "campaign.hours_per_night", "> 0"),
+    ("polaris-mace", "campaign.averaging_min", 0.0, "campaign.averaging_min", "> 0"),
+    ("polaris-mace", "campaign.averaging_min", 900.0, "campaign.averaging_min",
+     "shortest night"),
+    ("polaris-mace", "campaign.start_utc", "yesterday", "campaign.start_utc", "UTC date-time"),
+    ("polaris-mace", "campaign.min_altitude_deg", 40.0, "campaign.min_altitude_deg",
+     "never rises"),
+    ("polaris-mace", "simulation.baseline_frame", "sky", "simulation.baseline_frame",
+     "'aperture-plane', 'ground'"),
+    ("polaris-mace", "simulation.seed", -3, "simulation.seed", ">= 0"),
+    ("polaris-mace", "inference.free", ["R", "Q"], "inference.free", "unknown parameter"),
+    ("polaris-mace", "inference.priors.R", {"kind": "uniform", "lower": 5.0, "upper": 1.0},
+     "inference.priors.R.lower", "smaller than upper"),
+    ("polaris-mace", "inference.priors.R", {"kind": "cauchy"}, "inference.priors.R.kind",
+     "allowed values"),
+]
+
+
+@pytest.mark.parametrize("preset,key,value,field,words", BAD,
+                         ids=[f"{b[1]}={b[2]!r}"[:40] for b in BAD])
+def test_bad_input_names_field_and_rule(preset, key, value, field, words):
+    with pytest.raises(ConfigError) as err:
+        scenario_from_dict(_edit(key, value, preset))
+    assert err.value.field == field
+    assert words in str(err.value)
+    assert str(err.value).startswith(field + ":")
+
+
+def test_star_that_never_rises_from_the_south():
+    raw = _edit("site.latitude_deg", -40.0)
+    with pytest.raises(ConfigError, match="never rises"):
+        scenario_from_dict(raw)
+
+
+def test_unknown_source_and_broken_file(tmp_path):
+    with pytest.raises(ConfigError, match="not a preset name"):
+        load_scenario("no-such-preset")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[star\nradius_ls = 3")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_scenario(bad)
+
+
+def test_override_syntax_errors():
+    with pytest.raises(ConfigError, match="section.key=value"):
+        apply_overrides({}, ["nonsense"])
+    with pytest.raises(ConfigError, match="no element 9"):
+        apply_overrides(read_source("polaris-mace"), ["apertures.panel[9].x_m=1"])

@@ -1,0 +1,157 @@
+"""Simulated observations: geometry invariants, noise statistics, SNR scaling laws."""
+
+import numpy as np
+import pytest
+
+from iisim.errors import ConfigError
+from iisim.physics import snr
+from iisim.scenario.load import load_scenario
+from iisim.simulate import simulate
+
+STATIC = ["star.sin_amplitudes_ls=[0.0]", "star.cos_amplitudes_ls=[0.0]"]
+
+
+def sim(name, *overrides, **kw):
+    return simulate(load_scenario(name, list(overrides)), **kw)
+
+
+@pytest.fixture(scope="module")
+def mace():
+    return sim("polaris-mace")
+
+
+@pytest.fixture(scope="module")
+def tactic():
+    return sim("polaris-tactic")
+
+
+def test_point_counts_match_the_paper(mace, tactic):
+    # 15 nights x 10 h x 4 points per hour, times 6 (4 panels) or 3 (3 telescopes) baselines
+    assert len(mace) == 600 * 6 and mace.meta["dropped_points"] == 0
+    assert len(tactic) == 600 * 3
+    assert sorted(set(mace["baseline"])) == ["P1-P2", "P1-P3", "P1-P4", "P2-P3", "P2-P4",
+                                             "P3-P4"]
+
+
+def test_columns_have_units(mace):
+    assert mace["u"].unit == "m" and mace["uv_dist"].unit == "m"
+    assert mace["altitude"].unit == "deg" and mace["theta_mas"].unit == "mas"
+    assert str(mace["hour_angle"].unit) == "hourangle"
+
+
+def test_dish_baselines_keep_their_length_in_the_aperture_plane(mace):
+    s = load_scenario("polaris-mace")
+    pos = s.apertures.positions_m()
+    length = np.hypot(*(pos[mace["ap_j"]] - pos[mace["ap_i"]]).T)
+    assert np.allclose(mace["uv_dist"], length, atol=1e-9)
+    assert np.allclose(mace["w"], 0.0, atol=1e-9)
+
+
+def test_paper_ground_treatment_foreshortens_dish_baselines(mace):
+    ground = sim("polaris-mace", 'simulation.baseline_frame="ground"')
+    assert np.all(ground["uv_dist"] <= mace["uv_dist"] + 1e-9)
+    assert np.abs(ground["w"]).max() > 1.0
+    # a static star then has more |V|^2 (shorter baselines), so a higher SNR
+    assert ground.meta["snr_total"] > mace.meta["snr_total"]
+
+
+def test_static_star_gives_constant_model_on_a_dish():
+    t = sim("polaris-mace", "campaign.nights=2", *STATIC)
+    assert np.array_equal(t["vis2_model"], t["vis2_static"])
+    for name in set(t["baseline"]):
+        model = t["vis2_model"][t["baseline"] == name]
+        assert np.ptp(model) < 1e-12
+
+
+def test_pulsating_model_differs_from_static(mace):
+    assert np.abs(mace["vis2_model"] - mace["vis2_static"]).max() > 0.01
+    theta = np.asarray(mace["theta_mas"])
+    mean = 2 * 87.02 / 1e10 * 180 / np.pi * 3600e3
+    assert theta.min() < mean < theta.max()
+
+
+def test_model_vis2_is_between_0_and_1_and_matches_uniform_disk(tactic):
+    from iisim.physics import uniform_disk_vis2
+
+    v = np.asarray(tactic["vis2_model"])
+    assert np.all((v > 0) & (v <= 1))
+    again = uniform_disk_vis2(np.asarray(tactic["uv_dist"]), 570e-9,
+                              np.asarray(tactic["theta_mas"]) / (180 / np.pi * 3600e3))
+    assert np.allclose(v, again, rtol=1e-12)
+
+
+def test_noise_has_the_configured_sigma(mace):
+    pull = (np.asarray(mace["vis2"]) - mace["vis2_model"]) / mace["sigma"]
+    assert abs(pull.std() - 1) < 0.05 and abs(pull.mean()) < 4 / np.sqrt(len(pull))
+    # paper eq. 9 per 15-minute point: SNR 21.2 at |V| = 1 (physics-notes section 3)
+    assert 1 / mace["sigma"][0] == pytest.approx(21.2, abs=0.05)
+
+
+def test_noise_scale_multiplies_sigma(mace):
+    t = sim("polaris-mace", "simulation.noise_scale=2.0")
+    assert np.allclose(t["sigma"], 2 * mace["sigma"])
+
+
+def test_snr_is_the_quadrature_sum(tactic):
+    total = snr(np.asarray(tactic["vis2_model"]), np.asarray(tactic["sigma"]))
+    assert tactic.meta["snr_total"] == pytest.approx(total)
+    per = np.array(list(tactic.meta["snr_per_baseline"].values()))
+    assert np.sqrt((per ** 2).sum()) == pytest.approx(total)
+    # physics-notes section 3: about 450 for the three telescopes, below the paper's 1050
+    assert 420 < total < 480
+
+
+def test_snr_scales_as_sqrt_nights():
+    # 4 and 16 nights cover exactly 1 and 4 periods of 4 days
+    a = sim("polaris-mace", "campaign.nights=4").meta["snr_total"]
+    b = sim("polaris-mace", "campaign.nights=16").meta["snr_total"]
+    assert b / a == pytest.approx(2.0, rel=1e-6)
+    a = sim("polaris-tactic", "campaign.nights=4", *STATIC).meta["snr_total"]
+    b = sim("polaris-tactic", "campaign.nights=16", *STATIC).meta["snr_total"]
+    assert b / a == pytest.approx(2.0, rel=0.01)  # the uv tracks drift 4 min a day
+
+
+def test_snr_scales_as_sqrt_channels(tactic):
+    one = sim("polaris-tactic", "detector.channels=1").meta["snr_total"]
+    assert tactic.meta["snr_total"] / one == pytest.approx(np.sqrt(2), rel=1e-12)
+
+
+def test_same_seed_same_data_other_seed_other_noise(tactic):
+    again = sim("polaris-tactic")
+    assert np.array_equal(again["vis2"], tactic["vis2"])
+    other = sim("polaris-tactic", seed=7)
+    assert not np.allclose(other["vis2"], tactic["vis2"])
+    assert np.array_equal(other["vis2_model"], tactic["vis2_model"])
+    assert other.meta["seed"] == 7
+
+
+def test_low_points_are_dropped_and_counted():
+    # Polaris circles the pole at 32.78 +- 0.74 deg altitude at Hanle
+    t = sim("polaris-mace", "campaign.nights=2", "campaign.min_altitude_deg=33.3")
+    assert 0 < len(t) < 2 * 40 * 6
+    assert t.meta["dropped_points"] == 2 * 40 * 6 - len(t)
+    assert np.all(np.asarray(t["altitude"]) >= 33.3)
+
+
+def test_campaign_when_the_star_is_always_too_low():
+    # Polaris reaches 33.52 deg at Hanle, but during the first half hour of the campaign
+    # (hour angle about -5 h) it stays near 33.0 deg
+    s = load_scenario("polaris-mace", ["campaign.nights=1", "campaign.hours_per_night=0.5",
+                                       "campaign.min_altitude_deg=33.2"])
+    with pytest.raises(ConfigError, match="below this altitude at every point"):
+        simulate(s)
+
+
+def test_star_position_against_astropy_altaz(tactic):
+    from astropy.coordinates import AltAz, EarthLocation, SkyCoord
+    from astropy.time import Time
+    import astropy.units as u
+
+    rows = tactic[::301]
+    site = EarthLocation.from_geodetic(72.72 * u.deg, 24.65 * u.deg, 1300 * u.m)
+    star = SkyCoord("02h31m49.09s", "+89d15m50.8s", frame="icrs")
+    aa = star.transform_to(AltAz(obstime=Time(rows["mjd"], format="mjd", scale="utc"),
+                                 location=site))
+    assert np.allclose(aa.alt.deg, rows["altitude"], atol=0.01)
+    daz = (aa.az.deg - np.asarray(rows["azimuth"]) + 180) % 360 - 180
+    assert np.all(np.abs(daz) < 0.01)

@@ -62,6 +62,71 @@ def _print_simulation(out) -> None:
     print(f"total SNR {run['snr_total']:.1f}")
 
 
+def cmd_infer(args) -> int:
+    from iisim.inference import infer_run_dir
+
+    infer_run_dir(args.run_dir, method=args.method, progress=not args.quiet)
+    _print_inference(args.run_dir)
+    return 0
+
+
+def cmd_run(args) -> int:
+    from iisim.inference import infer_run_dir
+    from iisim.pipeline import simulate_to_dir
+
+    out = simulate_to_dir(_scenario(args), args.out, force=args.force, progress=_progress)
+    _print_simulation(out)
+    infer_run_dir(out, method=args.method, progress=not args.quiet)
+    _print_inference(out)
+    return 0
+
+
+def _print_inference(run_dir) -> None:
+    import json
+    from pathlib import Path
+
+    summary = json.loads((Path(run_dir) / "summary.json").read_text())
+    print(f"{'parameter':<10} {'truth':>10} {'mean':>10} {'std':>9} {'%':>7} "
+          f"{'CR std':>9} {'std/CR':>7}")
+    for name, p in summary["parameters"].items():
+        truth = "-" if p.get("truth") is None else f"{p['truth']:.4g}"
+        print(f"{name:<10} {truth:>10} {p['mean']:>10.4g} {p['std']:>9.3g} "
+              f"{p['percent']:>7.2f} {p['cr_std']:>9.3g} {p['std_over_cr']:>7.3f}")
+    ev = summary["evidence"]
+    line = f"ln Z = {ev['logz']:.2f} +- {ev['logz_err']:.2f} ({summary['sampler']['method']})"
+    if ev.get("ln_bayes") is not None:
+        line += (f"; ln Bayes factor pulsating vs static = {ev['ln_bayes']:.1f} "
+                 f"+- {ev['ln_bayes_err']:.2f}")
+    print(line)
+
+
+def cmd_forecast(args) -> int:
+    from iisim.inference import forecast
+
+    scenario = _scenario(args)
+    result = forecast(scenario)
+    print(f"Cramer-Rao forecast for {scenario.name} "
+          f"({result['n_points']} points, total SNR {result['snr_total']:.1f}):")
+    print(f"{'parameter':<10} {'truth':>10} {'CR std':>10} {'%':>8}")
+    for name, p in result["parameters"].items():
+        print(f"{name:<10} {p['truth']:>10.4g} {p['cr_std']:>10.3g} {p['percent']:>8.2f}")
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from iisim.report.reproduce import reproduce
+
+    out = reproduce(args.out, fast=args.fast, progress=_progress)
+    print(f"wrote {out / 'report.html'} and {out / 'report.md'}")
+    return 0
+
+
+def _add_method(p) -> None:
+    p.add_argument("--method", choices=("auto", "dynesty", "importance"),
+                   help="sampler (default: the scenario's inference.method)")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+
+
 def _add_scenario_args(p, seed=True) -> None:
     p.add_argument("scenario", help="preset name (see 'iisim presets') or scenario TOML file")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -89,6 +154,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace a non-empty --out")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("infer", help="infer the star's parameters from a run directory")
+    p.add_argument("run_dir", help="a directory written by 'iisim simulate'")
+    _add_method(p)
+    p.set_defaults(func=cmd_infer)
+
+    p = sub.add_parser("run", help="simulate, then infer")
+    _add_scenario_args(p)
+    p.add_argument("--out", required=True, help="output directory (must be empty or new)")
+    p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+    _add_method(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("forecast", help="Cramer-Rao uncertainties of the free parameters")
+    _add_scenario_args(p)
+    p.set_defaults(func=cmd_forecast)
+
+    p = sub.add_parser("reproduce", help="reproduce the paper: report with figures and numbers")
+    p.add_argument("--out", default="results/paper", help="output directory (replaced)")
+    p.add_argument("--fast", action="store_true",
+                   help="fewer nights and live points (for tests; says so in the report)")
+    p.set_defaults(func=cmd_reproduce)
     return parser
 
 

@@ -20,17 +20,18 @@ END_COLOUR = "darkred"         # the paper's dark red dot at the end of each tra
 MAP_CMAP = "Greys"             # |V|^2 map: grey so the coloured tracks stand out
 MAX_LABELLED = 15              # baselines drawn one by one and named in legends
 
-_TAB10 = colormaps["tab10"].colors
-_TAB20 = colormaps["tab20"].colors
+# tab10, then the light shades of tab20: the first ten baselines keep the same colours
+# whatever the array size.
+_PALETTE = tuple(colormaps["tab10"].colors) + tuple(colormaps["tab20"].colors[1::2])
 
 
-def baseline_colour(index: int, n_baselines: int):
-    """Colour of baseline number ``index`` (0-based, table order) of ``n_baselines``.
+def baseline_colour(index: int, n_baselines: int | None = None):
+    """Colour of baseline number ``index`` (0-based, table order).
 
-    tab10 for up to ten baselines, tab20 (paired shades) beyond, cycling past twenty.
+    tab10 for the first ten, the light tab20 shades for the next ten, cycling beyond.
+    ``n_baselines`` is accepted for call-site clarity; the colour depends on ``index`` only.
     """
-    palette = _TAB10 if n_baselines <= 10 else _TAB20
-    return palette[index % len(palette)]
+    return _PALETTE[index % len(_PALETTE)]
 
 
 def baseline_colours(names) -> dict:

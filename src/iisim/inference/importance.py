@@ -1,0 +1,252 @@
+"""The fast path: Laplace approximation, then importance sampling with a Student-t proposal.
+
+1. :func:`laplace_fit`: least squares on the whitened residuals (d - m)/s (plus
+   (theta - mu)/std for normal priors) from the prior median and a few quasi-random starts
+   inside the prior (never from the truth); covariance from the Fisher matrix at the
+   optimum (:mod:`iisim.inference.fisher`).
+2. :func:`importance_sample`: draws from a multivariate Student-t (8 degrees of freedom,
+   scale = Laplace covariance, so 15 % wider than it in std and with heavy tails), weights
+   w = L(theta) pi(theta) / q(theta) with the batched likelihood. Then
+   Z = mean(w), var(ln Z) = (1/ESS - 1/N) by the delta method, ESS = (sum w)^2 / sum w^2,
+   and the Pareto-k tail diagnostic of Vehtari et al. (2024, "Pareto smoothed importance
+   sampling"; k > 0.7 means the weights' variance is not to be trusted).
+3. :func:`diagnose`: says in a sentence whether the result can be trusted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, stats
+from scipy.special import logsumexp
+
+from iisim.inference.fisher import covariance, jacobian
+from iisim.inference.likelihood import GaussianLikelihood
+
+DOF = 8
+MIN_ESS_FRACTION = 0.5
+MAX_PARETO_K = 0.7
+
+
+@dataclass
+class LaplaceFit:
+    theta: np.ndarray
+    cov: np.ndarray
+    success: bool
+    at_bound: list
+    nfev: int
+    message: str
+
+
+@dataclass
+class ImportanceRun:
+    samples: np.ndarray          # proposal draws (N, k)
+    log_weights: np.ndarray      # ln w, -inf outside the prior
+    logz: float
+    logz_err: float
+    ess: float
+    pareto_k: float
+    ncall: int
+
+    @property
+    def n(self) -> int:
+        return len(self.log_weights)
+
+    @property
+    def weights(self) -> np.ndarray:
+        w = np.exp(self.log_weights - self.log_weights.max())
+        return w / w.sum()
+
+    def equal_weight(self, rng, n=None) -> np.ndarray:
+        """Equal-weight posterior samples by systematic resampling."""
+        return systematic_resample(self.samples, self.weights, rng, n)
+
+
+def systematic_resample(samples, weights, rng, n=None) -> np.ndarray:
+    """n (default len(samples)) equal-weight draws, shuffled; same scheme as
+    dynesty.utils.resample_equal, without requiring dynesty on the fast path."""
+    n = len(samples) if n is None else int(n)
+    cdf = np.cumsum(weights)
+    cdf /= cdf[-1]
+    idx = np.searchsorted(cdf, (rng.random() + np.arange(n)) / n)
+    return samples[rng.permutation(np.minimum(idx, len(samples) - 1))]
+
+
+# ---------------------------------------------------------------------------- Laplace
+
+def _starts(prior, n_extra: int, seed: int) -> np.ndarray:
+    """Prior median plus ``n_extra`` scrambled-Sobol points in the central half of the
+    prior's unit cube."""
+    starts = [prior.median()]
+    if n_extra > 0:
+        u = stats.qmc.Sobol(prior.ndim, scramble=True, seed=seed).random(n_extra)
+        starts.extend(prior.transform(0.25 + 0.5 * u))
+    return np.array(starts)
+
+
+def laplace_fit(likelihood, prior, *, n_starts: int = 3, seed: int = 0) -> LaplaceFit:
+    """Posterior mode by least squares and the inverse-Fisher covariance there.
+
+    For the marginalised-normalisation likelihood, the normalisation is fitted as an
+    extra free parameter (started at its linear least-squares value) and marginalised in
+    the covariance; the importance weights then correct for the remaining difference.
+    """
+    model = likelihood.model
+    names = list(model.names)
+    marginalised = likelihood.name == "marginalised-normalisation"
+    fit_model = model.with_free(names + ["norm"]) if marginalised else model
+    fit_lik = GaussianLikelihood(fit_model, likelihood.data, likelihood.sigma) \
+        if marginalised else likelihood
+    lo, hi = prior.bounds
+    normals = prior.normal_terms()
+    if marginalised:
+        lo, hi = np.append(lo, -np.inf), np.append(hi, np.inf)
+
+    def residuals(x):
+        r = fit_lik.residuals(x)
+        if normals:
+            r = np.concatenate([r, [(x[j] - m) / s for j, m, s in normals]])
+        return r
+
+    def jac(x):
+        j = -jacobian(fit_model, x) * fit_lik.inv_sigma[:, None]
+        if normals:
+            extra = np.zeros((len(normals), len(x)))
+            for i, (jj, _, s) in enumerate(normals):
+                extra[i, jj] = 1.0 / s
+            j = np.vstack([j, extra])
+        return j
+
+    best, nfev, last_error = None, 0, ""
+    for x0 in _starts(prior, n_starts - 1, seed):
+        if marginalised:
+            mu = model(x0[None, :])[0]
+            c0 = np.sum(likelihood.data * mu * likelihood.inv_var) / np.sum(
+                mu * mu * likelihood.inv_var)
+            x0 = np.append(x0, c0)
+        x0 = np.clip(x0, np.where(np.isfinite(lo), lo, x0), np.where(np.isfinite(hi), hi, x0))
+        try:
+            sol = optimize.least_squares(residuals, x0, jac=jac, bounds=(lo, hi),
+                                         x_scale=fit_model.scales(), method="trf")
+        except ValueError as exc:  # e.g. a start where the model is undefined
+            nfev += 1
+            last_error = str(exc)
+            continue
+        nfev += sol.nfev + sol.njev * 2 * len(x0)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    if best is None:
+        return LaplaceFit(prior.median(), np.full((len(names),) * 2, np.nan), False, [],
+                          nfev, f"least squares failed at every start ({last_error})")
+    theta = best.x[: len(names)]
+    precision = np.zeros(len(names))
+    for j, _, s in normals:
+        precision[j] = 1.0 / s**2
+    try:
+        cov = covariance(model, likelihood.sigma, theta, likelihood.name, precision)
+        ok = bool(np.all(np.isfinite(cov)) and np.all(np.linalg.eigvalsh(cov) > 0))
+    except np.linalg.LinAlgError:
+        cov, ok = np.full((len(names),) * 2, np.nan), False
+    at_bound = [n for n, a in zip(names, best.active_mask[: len(names)]) if a != 0]
+    if ok and not at_bound:
+        std = np.sqrt(np.diag(cov))
+        plo, phi = prior.bounds
+        close = np.minimum(theta - plo, phi - theta) < 1e-3 * std
+        at_bound = [n for n, c in zip(names, close) if c]
+    message = best.message if ok else "the Fisher matrix at the optimum is singular"
+    return LaplaceFit(theta, cov, bool(best.success) and ok, at_bound, nfev, message)
+
+
+# ---------------------------------------------------------------------------- sampling
+
+def importance_sample(loglike_batch, log_prior, mean, cov, *, n: int, rng,
+                      dof: float = DOF) -> ImportanceRun:
+    """Importance sampling of L(theta) pi(theta) with a Student-t proposal.
+
+    Parameters
+    ----------
+    loglike_batch : callable (n, k) -> (n,)
+    log_prior : callable (n, k) -> (n,), normalised prior density (-inf outside)
+    mean, cov : proposal location and scale matrix (the Laplace fit)
+    n : number of proposal draws; rng : numpy Generator; dof : Student-t dof.
+    """
+    mean = np.asarray(mean, dtype=float)
+    q = stats.multivariate_t(loc=mean, shape=np.asarray(cov, dtype=float), df=dof)
+    draws = np.asarray(q.rvs(size=n, random_state=rng)).reshape(n, len(mean))
+    logw = log_prior(draws)
+    inside = np.isfinite(logw)
+    ll = np.full(n, -np.inf)
+    if inside.any():
+        ll[inside] = loglike_batch(draws[inside])
+    logw = np.where(np.isfinite(ll), logw + ll - q.logpdf(draws), -np.inf)
+    if not np.any(np.isfinite(logw)):
+        return ImportanceRun(draws, logw, -np.inf, np.inf, 0.0, np.inf, int(inside.sum()))
+    logz = float(logsumexp(logw) - np.log(n))
+    w = np.exp(logw - logw.max())
+    ess = float(w.sum() ** 2 / np.sum(w * w))
+    err = float(np.sqrt(max(1.0 / ess - 1.0 / n, 0.0)))
+    return ImportanceRun(draws, logw, logz, err, ess, pareto_k(logw), int(inside.sum()))
+
+
+def pareto_k(log_weights) -> float:
+    """Shape k of a generalised Pareto fit to the largest weights (PSIS diagnostic).
+
+    Tail of M = min(N/5, 3 sqrt(N)) weights, fitted with the estimator of Zhang & Stephens
+    (2009) as used by Vehtari et al. k < 0.5: finite variance; k > 0.7: unreliable.
+    """
+    lw = np.sort(np.asarray(log_weights)[np.isfinite(log_weights)])
+    n = lw.size
+    m = int(min(n / 5, 3 * np.sqrt(n)))
+    if m < 5:
+        return np.inf
+    w = np.exp(lw - lw[-1])
+    cut = w[-m - 1]
+    x = w[-m:] - cut
+    if not np.any(x > 0):
+        return 0.0
+    return _gpd_k(np.sort(x))
+
+
+def _gpd_k(x) -> float:
+    """Zhang & Stephens (2009) profile-posterior estimate of the GPD shape (the k of
+    PSIS), for sorted exceedances ``x`` > 0."""
+    n = x.size
+    prior_bs, prior_k = 3, 10
+    m_est = 30 + int(np.sqrt(n))
+    b_ary = 1 - np.sqrt(m_est / (np.arange(1, m_est + 1) - 0.5))
+    b_ary /= prior_bs * x[int(n / 4 + 0.5) - 1]
+    b_ary += 1 / x[-1]
+    k_ary = np.log1p(-b_ary[:, None] * x).mean(axis=1)
+    len_scale = n * (np.log(-(b_ary / k_ary)) - k_ary - 1)
+    weights = 1 / np.exp(len_scale - len_scale[:, None]).sum(axis=1)
+    real = weights >= 10 * np.finfo(float).eps
+    weights = weights[real] / weights[real].sum()
+    b_post = np.sum(b_ary[real] * weights)
+    # mean log(1 - b x) is the GPD shape xi (= -k in Zhang & Stephens' notation).
+    xi = np.log1p(-b_post * x).mean()
+    # Weakly informative prior on the shape, as in Vehtari et al.
+    return float((n * xi + prior_k * 0.5) / (n + prior_k))
+
+
+def diagnose(fit: LaplaceFit | None, run: ImportanceRun | None,
+             min_ess_fraction: float = MIN_ESS_FRACTION,
+             max_pareto_k: float = MAX_PARETO_K) -> tuple[bool, str]:
+    """(trustworthy, one sentence why) for a Laplace fit plus importance run."""
+    if fit is not None and not fit.success:
+        return False, f"the least-squares fit did not converge ({fit.message})"
+    if fit is not None and fit.at_bound:
+        return False, ("the best fit lies on the prior boundary of "
+                       + ", ".join(fit.at_bound) + ", where a Laplace proposal is poor")
+    if run is None or not np.isfinite(run.logz):
+        return False, "no importance draw had a finite weight"
+    frac = run.ess / run.n
+    if frac < min_ess_fraction:
+        return False, (f"the importance weights are too uneven (ESS/N = {frac:.2f} < "
+                       f"{min_ess_fraction})")
+    if run.pareto_k > max_pareto_k:
+        return False, (f"the importance weights have a heavy tail (Pareto k = "
+                       f"{run.pareto_k:.2f} > {max_pareto_k})")
+    return True, (f"the posterior is close to Gaussian: importance sampling from the "
+                  f"Laplace approximation has ESS/N = {frac:.2f} and Pareto k = "
+                  f"{run.pareto_k:.2f}")

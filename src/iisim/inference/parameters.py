@@ -1,0 +1,195 @@
+"""The parameter space of the fit and the forward model evaluated on it.
+
+Parameter names (checked by the scenario loader): ``R`` mean radius (light-seconds);
+``R1, R2, R3, ...``: R_{2k-1} is the sine and R_{2k} the cosine amplitude of harmonic k
+(the paper's R1, R2 for k = 1); ``P`` period (days); ``t0`` phase-zero epoch (MJD);
+``u_ld`` linear limb darkening; ``norm`` overall |V|^2 scale. Parameters that are not
+free keep the scenario's values (the simulation truth) unless ``fixed`` overrides them.
+
+A :class:`ForwardModel` maps a parameter matrix theta of shape (n, k) to the model
+|V|^2 at the m data points in one broadcast evaluation of shape (n, m), composing
+:func:`iisim.physics.pulsation.radius` (paper eq. 1) and
+:func:`iisim.physics.visibility.vis2` (paper eq. 5) exactly as
+:func:`iisim.forward.model_vis2` does, but computing R(t) once so that its sign can be
+checked.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from iisim.errors import ConfigError
+from iisim.physics.pulsation import radius as pulsation_radius
+from iisim.physics.visibility import vis2
+
+_AMPLITUDE = re.compile(r"^R(\d+)$")
+
+
+def amplitude_index(name: str) -> int | None:
+    """k >= 1 of an amplitude name ``R<k>``, None for other names."""
+    match = _AMPLITUDE.match(name)
+    return int(match[1]) if match else None
+
+
+def is_amplitude(name: str) -> bool:
+    return amplitude_index(name) is not None
+
+
+def label(name: str) -> str:
+    """Axis label with unit."""
+    k = amplitude_index(name)
+    if name == "R":
+        return "R [ls]"
+    if k is not None:
+        return f"R{k} [ls]"
+    return {"P": "P [d]", "t0": "t0 [MJD]", "u_ld": "u_ld", "norm": "norm"}.get(name, name)
+
+
+def truth_values(star, harmonics: int) -> dict:
+    """Scenario (simulation-truth) value of every parameter, with ``harmonics`` harmonics;
+    harmonics the star does not have are 0."""
+    out = {"R": star.radius_ls}
+    for k in range(1, harmonics + 1):
+        out[f"R{2 * k - 1}"] = star.sin_amplitudes_ls[k - 1] if k <= star.harmonics else 0.0
+        out[f"R{2 * k}"] = star.cos_amplitudes_ls[k - 1] if k <= star.harmonics else 0.0
+    out.update(P=star.period_d, t0=star.t0_mjd, u_ld=star.limb_darkening, norm=1.0)
+    return {k: float(v) for k, v in out.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class ForwardModel:
+    """|V|^2 of the pulsating star at fixed data coordinates as a function of theta.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Free parameters, the columns of theta.
+    values : dict
+        Value of every parameter (free ones: the scenario truth, used for ``truths``).
+    harmonics : int
+        Number K of Fourier harmonics in R(t).
+    t_mjd, baseline_m : ndarray (m,)
+        Data times (MJD) and projected baseline lengths |uv| (m).
+    wavelength_m, distance_ls : float
+    form : str
+        Visibility form, "normalised" or "paper-literal".
+    """
+
+    names: tuple
+    values: dict
+    harmonics: int
+    t_mjd: np.ndarray
+    baseline_m: np.ndarray
+    wavelength_m: float
+    distance_ls: float
+    form: str = "normalised"
+    truth: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_scenario(cls, scenario, t_mjd, baseline_m, free=None, fixed=None):
+        """Model for ``scenario`` at data (t_mjd, baseline_m).
+
+        ``free`` defaults to ``scenario.inference.free``; ``fixed`` maps parameter names to
+        values that replace the scenario's (e.g. zero amplitudes for the static model).
+        """
+        free = tuple(scenario.inference.free if free is None else free)
+        fixed = dict(fixed or {})
+        if len(set(free)) != len(free):
+            raise ConfigError("inference.free", list(free), "parameter names must not repeat")
+        ks = [amplitude_index(n) for n in (*free, *fixed)]
+        highest = max([k for k in ks if k is not None] + [0])
+        harmonics = max(scenario.star.harmonics, (highest + 1) // 2)
+        truth = truth_values(scenario.star, harmonics)
+        for name in (*free, *fixed):
+            if name not in truth:
+                raise ConfigError("inference.free", name,
+                                  "unknown parameter; allowed: R, R1, R2, ..., P, t0, u_ld, norm")
+        form = scenario.simulation.visibility
+        if form == "paper-literal" and ("u_ld" in free or truth["u_ld"] != 0):
+            raise ConfigError("inference.free", list(free),
+                              "u_ld cannot be used with simulation.visibility = "
+                              "'paper-literal' (no limb darkening in the paper's eq. 5)")
+        values = {**truth, **{k: float(v) for k, v in fixed.items()}}
+        return cls(names=free, values=values, harmonics=harmonics,
+                   t_mjd=np.asarray(t_mjd, dtype=float),
+                   baseline_m=np.asarray(baseline_m, dtype=float),
+                   wavelength_m=scenario.detector.wavelength_m,
+                   distance_ls=scenario.star.distance_ls, form=form, truth=truth)
+
+    # ------------------------------------------------------------------ bookkeeping
+    @property
+    def ndim(self) -> int:
+        return len(self.names)
+
+    @property
+    def ndata(self) -> int:
+        return self.t_mjd.size
+
+    @property
+    def labels(self) -> list[str]:
+        return [label(n) for n in self.names]
+
+    def truths(self) -> dict:
+        """Scenario value of each free parameter (the simulation truth)."""
+        return {n: self.truth[n] for n in self.names}
+
+    def truth_vector(self) -> np.ndarray:
+        return np.array([self.truth[n] for n in self.names])
+
+    def scales(self) -> np.ndarray:
+        """A typical size of each free parameter, for finite-difference steps."""
+        r = abs(self.values["R"]) or 1.0
+        table = {"R": r, "P": abs(self.values["P"]), "t0": abs(self.values["P"]),
+                 "u_ld": 1.0, "norm": 1.0}
+        return np.array([table.get(n, r) for n in self.names])
+
+    def with_free(self, names, fixed=None) -> "ForwardModel":
+        """The same model with another list of free parameters (and fixed values)."""
+        values = {**self.values, **{k: float(v) for k, v in (fixed or {}).items()}}
+        return dataclasses.replace(self, names=tuple(names), values=values)
+
+    def at(self, t_mjd, baseline_m) -> "ForwardModel":
+        """The same model at other data coordinates (e.g. a dense grid for plots)."""
+        return dataclasses.replace(self, t_mjd=np.asarray(t_mjd, dtype=float),
+                                   baseline_m=np.asarray(baseline_m, dtype=float))
+
+    # ------------------------------------------------------------------ evaluation
+    def _columns(self, theta):
+        theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        if theta.shape[-1] != self.ndim:
+            raise ValueError(f"theta has {theta.shape[-1]} columns; the free parameters "
+                             f"are {list(self.names)}")
+        col = {n: theta[:, j:j + 1] for j, n in enumerate(self.names)}
+        return theta, {n: col.get(n, v) for n, v in self.values.items()}
+
+    def valid(self, theta) -> np.ndarray:
+        """(n,) True where theta is finite with P > 0 (R(t) > 0 is checked on evaluation)."""
+        theta, p = self._columns(theta)
+        ok = np.all(np.isfinite(theta), axis=1)
+        return ok & (np.broadcast_to(p["P"], (len(theta), 1))[:, 0] > 0)
+
+    def radius(self, theta, t_mjd=None) -> np.ndarray:
+        """R(t) (light-seconds), shape (n, m), at ``t_mjd`` (default: the data times)."""
+        theta, p = self._columns(theta)
+        t = self.t_mjd if t_mjd is None else np.asarray(t_mjd, dtype=float)
+        k = self.harmonics
+        sin = [p[f"R{2 * i - 1}"] for i in range(1, k + 1)]
+        cos = [p[f"R{2 * i}"] for i in range(1, k + 1)]
+        r = pulsation_radius(t, p["R"], sin, cos, period_d=p["P"], t0_mjd=p["t0"])
+        return np.broadcast_to(r, (len(theta), t.size))
+
+    def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray]:
+        """(model |V|^2, R(t)), both (n, m). Rows must be :meth:`valid`."""
+        theta, p = self._columns(theta)
+        r = self.radius(theta)
+        v2 = p["norm"] * vis2(self.baseline_m, self.wavelength_m, 2.0 * r / self.distance_ls,
+                              u_ld=p["u_ld"], form=self.form)
+        return np.broadcast_to(v2, r.shape), r
+
+    def __call__(self, theta) -> np.ndarray:
+        """Model |V|^2, shape (n, m)."""
+        return self.evaluate(theta)[0]

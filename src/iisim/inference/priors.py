@@ -1,0 +1,218 @@
+"""Priors: unit-cube transforms (for nested sampling) and log densities (for importance
+sampling), one small class per kind, and the joint prior of the free parameters.
+
+Every function is vectorised: ``transform`` maps u of shape (..., k) in [0, 1) to
+parameters, ``logpdf`` maps theta of shape (..., k) to (...). A parameter with no prior in
+the scenario gets the default of :func:`default_prior` (uniform over a generous range
+around the scenario's value).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import special
+
+from iisim.errors import ConfigError
+
+_SQRT2 = np.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Flat density 1/(upper - lower) on [lower, upper]."""
+
+    lower: float
+    upper: float
+
+    def transform(self, u):
+        return self.lower + (self.upper - self.lower) * np.asarray(u, dtype=float)
+
+    def logpdf(self, x):
+        x = np.asarray(x, dtype=float)
+        inside = (x >= self.lower) & (x <= self.upper)
+        return np.where(inside, -np.log(self.upper - self.lower), -np.inf)
+
+    @property
+    def support(self):
+        return self.lower, self.upper
+
+    def describe(self) -> dict:
+        return {"kind": "uniform", "lower": self.lower, "upper": self.upper}
+
+
+@dataclass(frozen=True)
+class LogUniform:
+    """Density 1/(x ln(upper/lower)) on [lower, upper], 0 < lower < upper."""
+
+    lower: float
+    upper: float
+
+    def transform(self, u):
+        lo, hi = np.log(self.lower), np.log(self.upper)
+        return np.exp(lo + (hi - lo) * np.asarray(u, dtype=float))
+
+    def logpdf(self, x):
+        x = np.asarray(x, dtype=float)
+        inside = (x >= self.lower) & (x <= self.upper)
+        safe = np.where(inside, x, 1.0)
+        return np.where(inside, -np.log(safe) - np.log(np.log(self.upper / self.lower)),
+                        -np.inf)
+
+    @property
+    def support(self):
+        return self.lower, self.upper
+
+    def describe(self) -> dict:
+        return {"kind": "log-uniform", "lower": self.lower, "upper": self.upper}
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Normal(mean, std), truncated to [lower, upper] (either may be infinite)."""
+
+    mean: float
+    std: float
+    lower: float = -np.inf
+    upper: float = np.inf
+
+    @property
+    def _cdf_bounds(self):
+        a = special.ndtr((self.lower - self.mean) / self.std)
+        b = special.ndtr((self.upper - self.mean) / self.std)
+        return a, b
+
+    def transform(self, u):
+        a, b = self._cdf_bounds
+        p = a + (b - a) * np.asarray(u, dtype=float)
+        x = self.mean + self.std * special.ndtri(p)
+        return np.clip(x, self.lower, self.upper)
+
+    def logpdf(self, x):
+        x = np.asarray(x, dtype=float)
+        a, b = self._cdf_bounds
+        z = (x - self.mean) / self.std
+        inside = (x >= self.lower) & (x <= self.upper)
+        dens = -0.5 * z * z - np.log(self.std * np.sqrt(2 * np.pi)) - np.log(b - a)
+        return np.where(inside, dens, -np.inf)
+
+    @property
+    def support(self):
+        return self.lower, self.upper
+
+    def describe(self) -> dict:
+        out = {"kind": "normal", "mean": self.mean, "std": self.std}
+        if np.isfinite(self.lower) or np.isfinite(self.upper):
+            out.update(lower=self.lower, upper=self.upper)
+        return out
+
+
+def from_config(name: str, prior) -> Uniform | LogUniform | Normal:
+    """A prior object from a scenario :class:`~iisim.scenario.model.Prior`."""
+    field = f"inference.priors.{name}"
+    if prior.kind in ("uniform", "log-uniform"):
+        if prior.lower is None or prior.upper is None:
+            raise ConfigError(f"{field}.lower", prior.lower,
+                              f"a {prior.kind} prior needs both lower and upper")
+        lo, hi = float(prior.lower), float(prior.upper)
+        if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
+            raise ConfigError(f"{field}.lower", lo,
+                              f"must be finite and smaller than upper ({hi:g})")
+        if prior.kind == "log-uniform":
+            if lo <= 0:
+                raise ConfigError(f"{field}.lower", lo, "a log-uniform prior needs lower > 0")
+            return LogUniform(lo, hi)
+        return Uniform(lo, hi)
+    if prior.kind == "normal":
+        if prior.mean is None or prior.std is None or not prior.std > 0:
+            raise ConfigError(f"{field}.std", prior.std,
+                              "a normal prior needs a mean and a std > 0")
+        lo = -np.inf if prior.lower is None else float(prior.lower)
+        hi = np.inf if prior.upper is None else float(prior.upper)
+        if lo >= hi:
+            raise ConfigError(f"{field}.lower", lo, f"must be smaller than upper ({hi:g})")
+        return Normal(float(prior.mean), float(prior.std), lo, hi)
+    raise ConfigError(f"{field}.kind", prior.kind, "allowed: uniform, log-uniform, normal")
+
+
+def default_prior(name: str, star) -> Uniform:
+    """The prior used when the scenario gives none for ``name``.
+
+    R: uniform [0.5, 1.5] R_true; R_k (pulsation amplitudes): uniform [-0.3, 0.3] R_true;
+    P: uniform [0.9, 1.1] P_true; t0: uniform t0_true +- P/2 (one full cycle of phase);
+    u_ld: uniform [0, 1]; norm: uniform [0.5, 1.5].
+    """
+    r = star.radius_ls
+    if name == "R":
+        return Uniform(0.5 * r, 1.5 * r)
+    if name.startswith("R"):
+        return Uniform(-0.3 * r, 0.3 * r)
+    if name == "P":
+        return Uniform(0.9 * star.period_d, 1.1 * star.period_d)
+    if name == "t0":
+        return Uniform(star.t0_mjd - star.period_d / 2, star.t0_mjd + star.period_d / 2)
+    if name == "u_ld":
+        return Uniform(0.0, 1.0)
+    if name == "norm":
+        return Uniform(0.5, 1.5)
+    raise ConfigError(f"inference.priors.{name}", None,
+                      "no prior given and no default exists for this parameter; "
+                      "add one under [inference.priors]")
+
+
+class JointPrior:
+    """Independent priors of the free parameters, in the order of ``names``.
+
+    ``transform(u)`` and ``logpdf(theta)`` accept (k,) or (n, k); ``prior_transform`` is
+    the plain callable handed to dynesty.
+    """
+
+    def __init__(self, names, priors):
+        self.names = tuple(names)
+        self.priors = tuple(priors)
+        if len(self.names) != len(self.priors):
+            raise ValueError("one prior per parameter name is needed")
+
+    @classmethod
+    def from_scenario(cls, scenario, names) -> "JointPrior":
+        configured = scenario.inference.priors
+        priors = [from_config(n, configured[n]) if n in configured
+                  else default_prior(n, scenario.star) for n in names]
+        return cls(names, priors)
+
+    @property
+    def ndim(self) -> int:
+        return len(self.names)
+
+    def transform(self, u):
+        u = np.asarray(u, dtype=float)
+        return np.stack([p.transform(u[..., j]) for j, p in enumerate(self.priors)], axis=-1)
+
+    def prior_transform(self, u):
+        """Unit cube (k,) -> parameters (k,): the callable for dynesty."""
+        return self.transform(u)
+
+    __call__ = prior_transform
+
+    def logpdf(self, theta):
+        theta = np.asarray(theta, dtype=float)
+        out = np.zeros(theta.shape[:-1])
+        for j, p in enumerate(self.priors):
+            out = out + p.logpdf(theta[..., j])
+        return out
+
+    def median(self) -> np.ndarray:
+        return self.transform(np.full(self.ndim, 0.5))
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = zip(*(p.support for p in self.priors))
+        return np.array(lo, dtype=float), np.array(hi, dtype=float)
+
+    def normal_terms(self):
+        """(index, mean, std) of each normal prior: extra least-squares residuals."""
+        return [(j, p.mean, p.std) for j, p in enumerate(self.priors) if isinstance(p, Normal)]
+
+    def describe(self) -> dict:
+        return {n: p.describe() for n, p in zip(self.names, self.priors)}

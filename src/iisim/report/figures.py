@@ -1,0 +1,61 @@
+"""The report's figures: the paper's Figs. 1-7 redrawn by iisim, plus what it lacks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from iisim.report.paper import FIGURES, SHORT
+
+
+def draw_figures(runs: dict, fig_dir) -> list[dict]:
+    """Draw every figure of the report as PNG under ``fig_dir``.
+
+    Returns a list of {"paper": figure number or None, "path": Path, "caption": str} in
+    reading order.
+    """
+    from iisim.plots import inference as iplots
+    from iisim.plots.simulation import simulation_figures
+
+    fig_dir = Path(fig_dir)
+    files = {}
+    for preset, run in runs.items():
+        sub = fig_dir / preset
+        for path in simulation_figures(run["scenario"], run["table"], sub, formats=("png",)):
+            files[(preset, path.stem)] = path
+        result = run["result"]
+        for stem, fig in (("corner", iplots.corner_plot(result)),
+                          ("radius_curve", iplots.radius_curve_plot(result)),
+                          ("posterior_predictive",
+                           iplots.posterior_predictive_plot(result, run["table"]))):
+            path = sub / f"{stem}.png"
+            fig.savefig(path, dpi=130)
+            iplots.close(fig)
+            files[(preset, stem)] = path
+
+    mace, tactic = "polaris-mace", "polaris-tactic"
+    last = {p: f"signal_night{runs[p]['scenario'].campaign.n_nights}" for p in runs}
+    plan = [
+        (1, mace, "flux_spectrum", ""),
+        (2, mace, "layout_uv", ""),
+        (3, mace, "signal_night1", ", night 1"),
+        (3, mace, last[mace], ", last night"),
+        (4, mace, "corner", ". Truths in red; nested sampling (dynesty)."),
+        (5, tactic, "layout_uv", ""),
+        (6, tactic, "signal_night1", ", night 1"),
+        (6, tactic, last[tactic], ", last night"),
+        (7, tactic, "corner", ". Truths in red; nested sampling (dynesty)."),
+    ]
+    out = [{"paper": num, "path": files[(preset, stem)],
+            "caption": f"Paper Fig. {num}: {FIGURES[num]}{extra}"}
+           for num, preset, stem, extra in plan]
+    for preset in (mace, tactic):
+        out.append({"paper": None, "path": files[(preset, "radius_curve")],
+                    "caption": f"Not in the paper ({SHORT[preset]}): the radius R(t) over the "
+                               "campaign, posterior median and 68 % band against the truth."})
+        out.append({"paper": None, "path": files[(preset, "signal_campaign")],
+                    "caption": f"Not in the paper ({SHORT[preset]}): |V|^2 of two baselines "
+                               "over all nights, where the 4-day pulsation shows."})
+        out.append({"paper": None, "path": files[(preset, "posterior_predictive")],
+                    "caption": f"Not in the paper ({SHORT[preset]}): data with model curves "
+                               "drawn from the posterior."})
+    return out

@@ -1,0 +1,77 @@
+"""Fisher matrix and Cramer-Rao forecast."""
+
+import time
+
+import numpy as np
+import pytest
+
+from iisim.inference import fisher
+from iisim.inference.likelihood import GaussianLikelihood, MarginalisedNormLikelihood
+from iisim.inference.parameters import ForwardModel
+from iisim.scenario.load import load_scenario
+from iisim.simulate import simulate
+
+
+@pytest.fixture(scope="module")
+def small():
+    scenario = load_scenario("polaris-mace", ["campaign.nights=2",
+                                              'inference.free=["R", "R1", "R2", "P"]'])
+    table = simulate(scenario)
+    model = ForwardModel.from_scenario(scenario, np.asarray(table["mjd"]),
+                                       np.asarray(table["uv_dist"]))
+    return scenario, table, model
+
+
+def _hessian(f, x, h):
+    k = len(x)
+    out = np.empty((k, k))
+    for i in range(k):
+        for j in range(k):
+            ei, ej = np.eye(k)[i] * h[i], np.eye(k)[j] * h[j]
+            out[i, j] = (f(x + ei + ej) - f(x + ei - ej) - f(x - ei + ej)
+                         + f(x - ei - ej)) / (4 * h[i] * h[j])
+    return out
+
+
+def test_fisher_equals_hessian_of_noise_free_loglike(small):
+    """With noise-free data, -d2 ln L / d theta2 at the truth is exactly J^T W J."""
+    scenario, table, model = small
+    sigma = np.asarray(table["sigma"])
+    truth = model.truth_vector()
+    like = GaussianLikelihood(model, model(truth)[0], sigma)
+    hess = _hessian(lambda th: -like.loglike(th), truth, 2e-3 * model.scales())
+    f = fisher.fisher_matrix(model, sigma, truth)
+    np.testing.assert_allclose(f, hess, rtol=2e-3, atol=1e-6 * np.abs(f).max())
+
+
+def test_marginalised_fisher_is_hessian_of_marginalised_loglike(small):
+    scenario, table, model = small
+    sigma = np.asarray(table["sigma"])
+    truth = model.truth_vector()
+    like = MarginalisedNormLikelihood(model, model(truth)[0], sigma)
+    hess = _hessian(lambda th: -like.loglike(th), truth, 2e-3 * model.scales())
+    cov = fisher.covariance(model, sigma, truth, "marginalised-normalisation")
+    np.testing.assert_allclose(np.linalg.inv(cov), hess, rtol=5e-3,
+                               atol=1e-6 * np.abs(hess).max())
+    # an unknown normalisation inflates sigma(R) several-fold (physics-notes section 3)
+    only_r = model.with_free(["R"])
+    gauss = fisher.cramer_rao(only_r, sigma, truth[:1])
+    marg = fisher.cramer_rao(only_r, sigma, truth[:1], "marginalised-normalisation")
+    assert marg["R"] > 2 * gauss["R"]
+
+
+def test_forecast_matches_fisher_of_simulated_table_and_is_fast():
+    scenario = load_scenario("polaris-tactic")
+    table = simulate(scenario)
+    start = time.perf_counter()
+    out = fisher.forecast(scenario)
+    elapsed = time.perf_counter() - start
+    assert elapsed < 1.0
+    model = ForwardModel.from_scenario(scenario, np.asarray(table["mjd"]),
+                                       np.asarray(table["uv_dist"]))
+    want = fisher.cramer_rao(model, np.asarray(table["sigma"]), model.truth_vector())
+    assert out["n_points"] == len(table)
+    for name, value in want.items():
+        assert out["parameters"][name]["cr_std"] == pytest.approx(value, rel=1e-6)
+        assert out["parameters"][name]["percent"] == pytest.approx(
+            100 * value / abs(model.truths()[name]), rel=1e-6)

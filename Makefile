@@ -1,5 +1,5 @@
 # iisim: two commands on a fresh machine.
-#   make demo   set up .venv and reproduce the paper (report in results/paper)
+#   make demo   set up .venv and reproduce the paper: results/paper/report.html
 #   make test   set up .venv and run the test suite
 PYTHON ?= python3
 VENV   := .venv
@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python pyproject.toml constraints.txt
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/iisim simulate polaris-mace --out results/polaris-mace --force
+	$(BIN)/iisim reproduce --out results/paper
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

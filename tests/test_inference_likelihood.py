@@ -46,6 +46,21 @@ def test_forward_model_matches_iisim_forward(case):
         np.testing.assert_allclose(row, want, rtol=1e-12, atol=1e-15)
 
 
+def test_cached_harmonic_basis_matches_iisim_forward(case):
+    """With P and t0 fixed, R(t) uses precomputed sin/cos at the data times."""
+    scenario, full, truth, _, _ = case
+    model = full.with_free(["R", "R1", "R2"])
+    assert model._basis is not None and full._basis is None
+    thetas = truth[:3] + np.random.default_rng(4).normal(0, 1.0, (4, 3))
+    for row, (R, r1, r2) in zip(model(thetas), thetas):
+        want = model_vis2(model.t_mjd, model.baseline_m, wavelength_m=570e-9, radius_ls=R,
+                          distance_ls=1e10, sin_ls=[r1], cos_ls=[r2], period_d=4.0,
+                          t0_mjd=truth[4])
+        np.testing.assert_allclose(row, want, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(model.radius(thetas), model.radius(thetas, model.t_mjd),
+                               rtol=1e-13)
+
+
 @pytest.mark.parametrize("name", lk.LIKELIHOODS)
 def test_batched_equals_scalar(case, name, monkeypatch):
     _, model, truth, data, sigma = case

@@ -65,7 +65,7 @@ def _print_simulation(out) -> None:
 def cmd_infer(args) -> int:
     from iisim.inference import infer_run_dir
 
-    infer_run_dir(args.run_dir, method=args.method, progress=not args.quiet)
+    infer_run_dir(args.run_dir, method=args.method, progress=not args.quiet, force=args.force)
     _print_inference(args.run_dir)
     return 0
 
@@ -91,13 +91,19 @@ def _print_inference(run_dir) -> None:
     for name, p in summary["parameters"].items():
         truth = "-" if p.get("truth") is None else f"{p['truth']:.4g}"
         print(f"{name:<10} {truth:>10} {p['mean']:>10.4g} {p['std']:>9.3g} "
-              f"{p['percent']:>7.2f} {p['cr_std']:>9.3g} {p['std_over_cr']:>7.3f}")
-    ev = summary["evidence"]
-    line = f"ln Z = {ev['logz']:.2f} +- {ev['logz_err']:.2f} ({summary['sampler']['method']})"
-    if ev.get("ln_bayes") is not None:
-        line += (f"; ln Bayes factor pulsating vs static = {ev['ln_bayes']:.1f} "
-                 f"+- {ev['ln_bayes_err']:.2f}")
+              f"{_num(p['percent'], '.2f'):>7} {_num(p['cr_std'], '.3g'):>9} "
+              f"{_num(p['std_over_cr'], '.3f'):>7}")
+    line = (f"ln Z = {summary['logz']:.3f} +- {summary['logz_err']:.3f} "
+            f"({summary['method']}: {summary['method_reason']})")
+    if summary.get("ln_bayes_factor") is not None:
+        line += (f"\nln Bayes factor, pulsating vs static = {summary['ln_bayes_factor']:.3f} "
+                 f"+- {summary['ln_bayes_factor_err']:.3f}")
     print(line)
+    print(f"wrote {Path(run_dir) / 'summary.json'}, posterior.ecsv and figures")
+
+
+def _num(value, fmt) -> str:
+    return "-" if value is None else format(value, fmt)
 
 
 def cmd_forecast(args) -> int:
@@ -105,11 +111,12 @@ def cmd_forecast(args) -> int:
 
     scenario = _scenario(args)
     result = forecast(scenario)
-    print(f"Cramer-Rao forecast for {scenario.name} "
-          f"({result['n_points']} points, total SNR {result['snr_total']:.1f}):")
+    print(f"Cramer-Rao forecast for {scenario.name}: {result['n_points']} points, "
+          f"{result['likelihood']} likelihood ({result['wall_s'] * 1e3:.0f} ms)")
     print(f"{'parameter':<10} {'truth':>10} {'CR std':>10} {'%':>8}")
     for name, p in result["parameters"].items():
-        print(f"{name:<10} {p['truth']:>10.4g} {p['cr_std']:>10.3g} {p['percent']:>8.2f}")
+        print(f"{name:<10} {p['truth']:>10.4g} {p['cr_std']:>10.3g} "
+              f"{_num(p['percent'], '.2f'):>8}")
     return 0
 
 
@@ -157,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("infer", help="infer the star's parameters from a run directory")
     p.add_argument("run_dir", help="a directory written by 'iisim simulate'")
+    p.add_argument("--force", action="store_true", help="replace earlier inference outputs")
     _add_method(p)
     p.set_defaults(func=cmd_infer)
 

@@ -93,6 +93,6 @@ def forecast(scenario) -> dict:
     params = {}
     for n, value in zip(model.names, truth):
         params[n] = {"truth": float(value), "cr_std": cr[n],
-                     "percent": 100.0 * cr[n] / abs(value) if value != 0 else float("nan")}
+                     "percent": 100.0 * cr[n] / abs(value) if value != 0 else None}
     return {"parameters": params, "likelihood": scenario.inference.likelihood,
             "n_points": int(t_mjd.size), "wall_s": time.perf_counter() - t_start}

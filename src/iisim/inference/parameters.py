@@ -89,6 +89,18 @@ class ForwardModel:
     form: str = "normalised"
     truth: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        # With P and t0 fixed, sin(k phase) and cos(k phase) at the data times do not
+        # depend on theta: compute them once (R(t) is then one matrix product).
+        basis = None
+        if "P" not in self.names and "t0" not in self.names and self.values["P"] > 0:
+            phase = 2.0 * np.pi * (self.t_mjd - self.values["t0"]) / self.values["P"]
+            k = np.arange(1, self.harmonics + 1)[:, None]
+            basis = np.empty((2 * self.harmonics, self.t_mjd.size))
+            basis[0::2] = np.sin(k * phase)
+            basis[1::2] = np.cos(k * phase)
+        object.__setattr__(self, "_basis", basis)
+
     @classmethod
     def from_scenario(cls, scenario, t_mjd, baseline_m, free=None, fixed=None):
         """Model for ``scenario`` at data (t_mjd, baseline_m).
@@ -175,8 +187,13 @@ class ForwardModel:
     def radius(self, theta, t_mjd=None) -> np.ndarray:
         """R(t) (light-seconds), shape (n, m), at ``t_mjd`` (default: the data times)."""
         theta, p = self._columns(theta)
-        t = self.t_mjd if t_mjd is None else np.asarray(t_mjd, dtype=float)
         k = self.harmonics
+        if t_mjd is None and self._basis is not None:
+            amps = np.column_stack([np.broadcast_to(p[f"R{j}"], (len(theta), 1))[:, 0]
+                                    for j in range(1, 2 * k + 1)] or [np.zeros(len(theta))])
+            r = np.broadcast_to(p["R"], (len(theta), 1)) + amps[:, : 2 * k] @ self._basis
+            return r
+        t = self.t_mjd if t_mjd is None else np.asarray(t_mjd, dtype=float)
         sin = [p[f"R{2 * i - 1}"] for i in range(1, k + 1)]
         cos = [p[f"R{2 * i}"] for i in range(1, k + 1)]
         r = pulsation_radius(t, p["R"], sin, cos, period_d=p["P"], t0_mjd=p["t0"])

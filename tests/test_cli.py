@@ -87,3 +87,32 @@ def test_failure_leaves_no_half_written_directory(capsys, tmp_path, monkeypatch)
 def test_unknown_scenario_file(capsys, tmp_path):
     code, _, err = run(capsys, "show", str(tmp_path / "missing.toml"))
     assert code == 2 and "not a preset name or an existing TOML file" in err
+
+
+def test_run_then_infer_again_needs_force(capsys, tmp_path):
+    out_dir = tmp_path / "run"
+    code, out, _ = run(capsys, "run", "polaris-tactic", "--out", str(out_dir),
+                       "--set", "campaign.nights=4", "--quiet")
+    assert code == 0, out
+    assert "ln Bayes factor, pulsating vs static" in out
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert set(summary["parameters"]) == {"R", "R1", "R2"}
+    assert (out_dir / "posterior.ecsv").exists() and (out_dir / "corner.png").exists()
+    code, _, err = run(capsys, "infer", str(out_dir), "--quiet")
+    assert code == 2 and "--force" in err
+    code, out, _ = run(capsys, "infer", str(out_dir), "--quiet", "--force", "--method",
+                       "importance")
+    assert code == 0 and "importance" in out
+
+
+def test_infer_needs_a_run_directory(capsys, tmp_path):
+    code, _, err = run(capsys, "infer", str(tmp_path))
+    assert code == 2 and "missing observations.ecsv" in err
+
+
+def test_forecast_prints_cramer_rao_table(capsys):
+    code, out, _ = run(capsys, "forecast", "polaris-mace", "--set", "campaign.nights=4")
+    assert code == 0
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:]}
+    assert set(rows) == {"R", "R1", "R2"}
+    assert 0 < float(rows["R"][2]) < 1  # CR std of R in light-seconds

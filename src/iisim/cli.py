@@ -134,6 +134,11 @@ def _add_method(p) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress display")
 
 
+def _add_out(p) -> None:
+    p.add_argument("--out", required=True, help="output directory (must be empty or new)")
+    p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+
+
 def _add_scenario_args(p, seed=True) -> None:
     p.add_argument("scenario", help="preset name (see 'iisim presets') or scenario TOML file")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -157,8 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="simulate observations into a run directory")
     _add_scenario_args(p)
-    p.add_argument("--out", required=True, help="output directory (must be empty or new)")
-    p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+    _add_out(p)
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=cmd_simulate)
 
@@ -170,8 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="simulate, then infer")
     _add_scenario_args(p)
-    p.add_argument("--out", required=True, help="output directory (must be empty or new)")
-    p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+    _add_out(p)
     _add_method(p)
     p.set_defaults(func=cmd_run)
 

@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from iisim.plots import style
-from iisim.plots.simulation import _baseline_index, _break_gaps, _values, default_baselines
+from iisim.plots.simulation import baseline_index, break_gaps, column_values, default_baselines
 
 V2_LABEL = r"$|V|^2$"
 
@@ -60,7 +60,7 @@ def corner_plot(result, fig=None, **kwargs):
     truths = None if result.truths is None else [result.truths[n] for n in result.names]
     options = dict(labels=result.labels, truths=truths, truth_color="tab:red",
                    quantiles=[0.16, 0.5, 0.84], show_titles=True, title_fmt=".3g",
-                   smooth=1.0)
+                   smooth=1.0, max_n_ticks=4, labelpad=0.08)
     options.update(kwargs)
     corner.corner(np.asarray(result.samples), fig=fig, **options)
     fig.subplots_adjust(top=0.88)
@@ -74,12 +74,12 @@ def posterior_predictive_plot(result, observations, baselines=None, n_curves=50,
                               seed=0):
     """Measured |V|^2 +- sigma against MJD for two baselines (one row each), with
     ``n_curves`` model curves from posterior samples (and the static model's median)."""
-    names, bidx = _baseline_index(observations)
+    names, bidx = baseline_index(observations)
     baselines = list(default_baselines(observations) if baselines is None else baselines)
     fig = _figure((11.0, 3.2 * len(baselines) + 0.6)) if fig is None else fig
     axes = fig.subplots(len(baselines), 1, sharex=True, squeeze=False)[:, 0]
-    mjd, uvd = _values(observations, "mjd"), _values(observations, "uv_dist")
-    vis, sigma = _values(observations, "vis2"), _values(observations, "sigma")
+    mjd, uvd = column_values(observations, "mjd"), column_values(observations, "uv_dist")
+    vis, sigma = column_values(observations, "vis2"), column_values(observations, "sigma")
     draws = _subsample(result.samples, n_curves, seed)
     origin = float(np.floor(mjd.min()))
     for ax, name in zip(axes, baselines):
@@ -101,13 +101,13 @@ def posterior_predictive_plot(result, observations, baselines=None, n_curves=50,
                         label="nightly weighted mean" if j == 0 else None)
         curves = result.model.at(mjd[rows], uvd[rows])(draws)
         for j, curve in enumerate(curves):
-            xm, ym = _break_gaps(x, curve)
+            xm, ym = break_gaps(x, curve)
             ax.plot(xm, ym, "-", color="k", lw=0.6, alpha=0.15, zorder=3,
                     label="posterior draws" if j == 0 else None)
         if result.static is not None and len(result.static.samples):
             med = np.median(result.static.samples, axis=0)[None, :]
             ys = result.static.model.at(mjd[rows], uvd[rows])(med)[0]
-            xm, ym = _break_gaps(x, ys)
+            xm, ym = break_gaps(x, ys)
             ax.plot(xm, ym, "--", color="tab:red", lw=1.2, zorder=4,
                     label="static model (posterior median)")
         ax.set_ylabel(V2_LABEL)

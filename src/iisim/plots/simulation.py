@@ -64,13 +64,13 @@ def _new_axes(ax, figsize=style.SINGLE):
     return fig, ax, True
 
 
-def _values(table, name) -> np.ndarray:
+def column_values(table, name) -> np.ndarray:
     """Column ``name`` as a plain float array (Column, MaskedColumn or Quantity)."""
     col = table[name]
     return np.asarray(getattr(col, "value", col), dtype=float)
 
 
-def _baseline_index(table):
+def baseline_index(table):
     """(names in table order, index of each row's baseline in that order)."""
     if "ap_i" in table.colnames and "ap_j" in table.colnames:
         ai = np.asarray(table["ap_i"], dtype=np.int64)
@@ -98,9 +98,9 @@ def _night_mask(table, night):
 
 def _tracks(table, mask):
     """Per-baseline, time-ordered rows of ``mask``: list of (index, name, row indices)."""
-    names, bidx = _baseline_index(table)
+    names, bidx = baseline_index(table)
     rows = np.flatnonzero(mask)
-    mjd = _values(table, "mjd")[rows]
+    mjd = column_values(table, "mjd")[rows]
     order = np.lexsort((mjd, bidx[rows]))
     rows, b = rows[order], bidx[rows][order]
     cuts = np.flatnonzero(np.diff(b)) + 1
@@ -126,7 +126,7 @@ def _coincidence_rank(tracks_uv):
     return ranks, first
 
 
-def _break_gaps(mjd, *ys):
+def break_gaps(mjd, *ys):
     """Insert NaN where consecutive times are far apart, so lines break between nights."""
     if len(mjd) < 3:
         return (mjd,) + ys
@@ -146,7 +146,7 @@ def default_baselines(table, n=2):
     With four or more apertures, the first ``n`` baselines (table order) that share no
     aperture, as the paper's (T1, T2) and (T3, T4); otherwise the first ``n`` baselines.
     """
-    names, bidx = _baseline_index(table)
+    names, bidx = baseline_index(table)
     if "ap_i" in table.colnames:
         first = np.unique(bidx, return_index=True)[1]
         ends = [{int(table["ap_i"][r]), int(table["ap_j"][r])} for r in first]
@@ -324,7 +324,7 @@ def _draw_tracks(ax, table, mask, baselines=None, style_kind="solid", lw=1.8, co
             raise ValueError(f"baselines {missing} are not in the table (it has "
                              f"{', '.join(all_names[:20])}{' ...' if n_all > 20 else ''})")
         tracks = [t for t in tracks if t[1] in wanted]
-    u_all, v_all = _values(table, "u"), _values(table, "v")
+    u_all, v_all = column_values(table, "u"), column_values(table, "v")
     named, rest = tracks[:style.MAX_LABELLED], tracks[style.MAX_LABELLED:]
     uv = [(u_all[rows], v_all[rows]) for _, _, rows in named]
     ranks, same_as = _coincidence_rank(uv)
@@ -386,7 +386,7 @@ def uv_coverage(table, night=0, ax=None):
     mask = _night_mask(table, night)
     fig, ax, new = _new_axes(ax, figsize=(7.2, 5.4))
     _draw_tracks(ax, table, mask)
-    lim = 1.1 * float(np.max(_values(table, "uv_dist")[mask])) or 1.0
+    lim = 1.1 * float(np.max(column_values(table, "uv_dist")[mask])) or 1.0
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
@@ -439,9 +439,9 @@ def vis2_map(scenario, table, night=0, ax=None, *, baselines=None, n_pixels=401)
     fig, ax, new = _new_axes(ax, figsize=(7.2, 5.4))
     form = table.meta.get("visibility", scenario.simulation.visibility)
     wl = table.meta.get("wavelength_m", scenario.detector.wavelength_m)
-    mjd = _values(table, "mjd")[mask]
+    mjd = column_values(table, "mjd")[mask]
     theta = float(angular_diameter_rad(star, 0.5 * (mjd.min() + mjd.max())))
-    lim = 1.1 * float(np.max(_values(table, "uv_dist"))) or 1.0
+    lim = 1.1 * float(np.max(column_values(table, "uv_dist"))) or 1.0
     grid = np.linspace(-lim, lim, n_pixels)
     rho = np.hypot(grid[None, :], grid[:, None])
     image = vis2_function(rho, wl, theta, u_ld=star.limb_darkening, form=form)
@@ -492,7 +492,7 @@ def vis2_vs_time(table, baselines=None, night=None, ax=None):
     -------
     Figure, or the Axes when ``ax`` is given.
     """
-    all_names, bidx = _baseline_index(table)
+    all_names, bidx = baseline_index(table)
     baselines = list(default_baselines(table) if baselines is None else baselines)
     missing = [b for b in baselines if b not in all_names]
     if missing:
@@ -500,7 +500,7 @@ def vis2_vs_time(table, baselines=None, night=None, ax=None):
                          f"{', '.join(all_names[:20])}{' ...' if len(all_names) > 20 else ''})")
     mask = np.ones(len(table), bool) if night is None else _night_mask(table, night)
     fig, ax, new = _new_axes(ax, figsize=(8.0, 4.8))
-    mjd_all = _values(table, "mjd")
+    mjd_all = column_values(table, "mjd")
     if night is None:
         origin = float(np.floor(mjd_all[mask].min()))
         scale = 1.0
@@ -514,9 +514,9 @@ def vis2_vs_time(table, baselines=None, night=None, ax=None):
         ax.set_xlabel(f"Hours since {start:%Y-%m-%d %H:%M} UTC")
         ms, elw, alpha = 3.5, 0.8, 0.75
         when = f"night {night + 1}"
-    vis, model, static, sigma = (_values(table, c)
+    vis, model, static, sigma = (column_values(table, c)
                                  for c in ("vis2", "vis2_model", "vis2_static", "sigma"))
-    uvd = _values(table, "uv_dist")
+    uvd = column_values(table, "uv_dist")
     for name in baselines:
         k = all_names.index(name)
         rows = np.flatnonzero(mask & (bidx == k))
@@ -527,7 +527,7 @@ def vis2_vs_time(table, baselines=None, night=None, ax=None):
         ax.errorbar(x, vis[rows], yerr=sigma[rows], fmt="o", ms=ms, color=colour,
                     elinewidth=elw, alpha=alpha, zorder=3,
                     label=f"{name} measured ($|B|$ = {np.median(uvd[rows]):.1f} m)")
-        xm, m, s = _break_gaps(x, model[rows], static[rows])
+        xm, m, s = break_gaps(x, model[rows], static[rows])
         # White halo: the models stay readable on top of dense error bars.
         ax.plot(xm, s, "--", color=colour, lw=1.4, zorder=4)
         ax.plot(xm, m, "-", color=colour, lw=2.0, zorder=5, path_effects=_HALO)

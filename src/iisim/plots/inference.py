@@ -112,7 +112,7 @@ def posterior_predictive_plot(result, observations, baselines=None, n_curves=50,
                     label="static model (posterior median)")
         ax.set_ylabel(V2_LABEL)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small")
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
     axes[-1].set_xlabel(f"MJD $-$ {origin:.0f} (days, UTC)")
     axes[0].set_title(f"{V2_LABEL}: data and {len(draws)} posterior model curves")
     return fig

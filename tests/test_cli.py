@@ -50,16 +50,24 @@ def test_simulate_writes_the_run_directory(capsys, tmp_path):
 
 def test_simulate_refuses_a_non_empty_directory_unless_forced(capsys, tmp_path):
     out_dir = tmp_path / "run"
-    out_dir.mkdir()
-    (out_dir / "keep.txt").write_text("x")
     args = ("simulate", "polaris-tactic", "--out", str(out_dir), "--no-figures",
             "--set", "campaign.nights=1")
+    assert run(capsys, *args)[0] == 0
+    (out_dir / "notes.txt").write_text("x")
     code, _, err = run(capsys, *args)
     assert code == 2 and "--out" in err and "--force" in err
-    assert (out_dir / "keep.txt").exists()
+    assert (out_dir / "notes.txt").exists()
     code, _, _ = run(capsys, *args, "--force")
-    assert code == 0 and not (out_dir / "keep.txt").exists()
+    assert code == 0 and not (out_dir / "notes.txt").exists()
     assert (out_dir / "observations.ecsv").exists()
+
+
+def test_force_never_replaces_a_directory_iisim_did_not_write(capsys, tmp_path):
+    (tmp_path / "thesis.tex").write_text("years of work")
+    code, _, err = run(capsys, "simulate", "polaris-tactic", "--out", str(tmp_path),
+                       "--no-figures", "--force", "--set", "campaign.nights=1")
+    assert code == 2 and "is not an earlier iisim output" in err
+    assert (tmp_path / "thesis.tex").read_text() == "years of work"
 
 
 def test_bad_input_gives_one_line_and_exit_2(capsys, tmp_path):

@@ -89,5 +89,5 @@ def test_findings_and_assumptions_are_in_the_report(report):
 def test_refuses_to_replace_a_directory_that_is_not_a_report(tmp_path, capsys):
     (tmp_path / "precious.txt").write_text("keep me")
     assert main(["reproduce", "--fast", "--out", str(tmp_path)]) == 2
-    assert "not an earlier iisim report" in capsys.readouterr().err
+    assert "not an earlier iisim output" in capsys.readouterr().err
     assert (tmp_path / "precious.txt").exists()

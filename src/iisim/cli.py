@@ -198,6 +198,9 @@ def main(argv=None) -> int:
     except IisimError as exc:
         print(f"iisim: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # disk full, permission denied: the message says it all
+        print(f"iisim: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("iisim: interrupted", file=sys.stderr)
         return 130

@@ -40,19 +40,34 @@ def _scratch(target: Path):
         raise
 
 
-@contextlib.contextmanager
-def staged_directory(out_dir, force: bool = False):
-    """Yield a temporary directory that replaces ``out_dir`` when the block succeeds.
-
-    Refuses a non-empty ``out_dir`` unless ``force``. On any exception the temporary
-    directory is removed and ``out_dir`` is left as it was.
-    """
+def check_replaceable(out_dir, force: bool, marker: str) -> None:
+    """Raise unless ``out_dir`` is absent, empty, or (with ``force``) an earlier iisim
+    output, recognised by its ``marker`` file. A directory of anything else is never
+    replaced, even with ``force``."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError("--out", str(out), "exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not force:
+    if not out.is_dir() or not any(out.iterdir()):
+        return
+    if not force:
         raise ConfigError("--out", str(out),
                           "directory is not empty; choose another or pass --force to replace it")
+    if not (out / marker).is_file():
+        raise ConfigError("--out", str(out),
+                          f"is not an earlier iisim output (it has no {marker}); iisim "
+                          "replaces only its own outputs, so choose a new or empty directory")
+
+
+@contextlib.contextmanager
+def staged_directory(out_dir, force: bool = False, marker: str = RUN):
+    """Yield a temporary directory that replaces ``out_dir`` when the block succeeds.
+
+    ``out_dir`` must be new or empty, or, with ``force``, an earlier iisim output holding
+    ``marker`` (see :func:`check_replaceable`). On any exception the temporary directory is
+    removed and ``out_dir`` is left as it was.
+    """
+    out = Path(out_dir)
+    check_replaceable(out, force, marker)
     with _scratch(out) as tmp:
         yield tmp
     if out.exists():

@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 from iisim import __version__
-from iisim.errors import ConfigError
 from iisim.inference import forecast, infer
 from iisim.report.paper import PRESETS, QUOTED
 from iisim.scenario.load import load_scenario
@@ -21,6 +20,7 @@ from iisim.simulate import simulate
 
 FAST_OVERRIDES = ("campaign.nights=4", "inference.nlive=80")
 PARAMS = ("R", "R1", "R2")
+REPORT_MARKER = "numbers.json"
 
 
 def _variants(scenario):
@@ -127,28 +127,20 @@ def compute(fast: bool = False, say=lambda msg: None) -> dict:
     return {"numbers": numbers, "runs": runs}
 
 
-def _check_out(out: Path) -> None:
-    """Replace only an empty directory or an earlier report, never anything else."""
-    if out.exists() and (not out.is_dir() or (any(out.iterdir())
-                                              and not (out / "numbers.json").exists())):
-        raise ConfigError("--out", str(out), "exists and is not an earlier iisim report "
-                          "(no numbers.json); choose a new or empty directory")
-
-
 def reproduce(out_dir="results/paper", *, fast: bool = False, progress=None) -> Path:
     """Run :func:`compute`, draw the figures and write report.html, report.md and
     numbers.json into ``out_dir`` (replacing an earlier report there)."""
     from iisim.report.figures import draw_figures
     from iisim.report.render import build_rows, write_reports
-    from iisim.rundir import provenance, staged_directory, write_json
+    from iisim.rundir import check_replaceable, provenance, staged_directory, write_json
 
     say = progress or (lambda msg: None)
     out = Path(out_dir)
-    _check_out(out)
+    check_replaceable(out, True, REPORT_MARKER)  # fail before the minute of computing
     start = time.perf_counter()
     computed = compute(fast, say)
     numbers = computed["numbers"]
-    with staged_directory(out, force=True) as tmp:
+    with staged_directory(out, force=True, marker=REPORT_MARKER) as tmp:
         say("drawing figures")
         figures = draw_figures(computed["runs"], tmp / "figures")
         numbers["rows"] = build_rows(numbers)

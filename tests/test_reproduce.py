@@ -34,6 +34,16 @@ def test_html_embeds_every_figure_and_says_fast(report):
     assert "<img src='figures/" not in text  # self-contained
 
 
+def test_data_behind_the_numbers_is_saved(report):
+    from iisim.rundir import read_run
+
+    for preset in QUOTED:
+        scenario, table = read_run(report / "runs" / preset)
+        assert scenario.name == preset and len(table) > 0
+        summary = json.loads((report / "runs" / preset / "summary.json").read_text())
+        assert summary["method"] == "dynesty" and "ln_bayes_factor" in summary
+
+
 def test_png_files_beside_the_report(report):
     pngs = list((report / "figures").rglob("*.png"))
     names = {p.name for p in pngs}

@@ -36,12 +36,12 @@ from __future__ import annotations
 import numpy as np
 
 from iisim.errors import ConfigError
+from iisim.scenario.model import LIKELIHOODS
 
 # 65,536 doubles = 512 kB per temporary: the visibility's half-dozen temporaries stay in
 # the 2 MB L2 cache. Measured 17-28 ns per model value at m = 3,600 to 700,000, against
 # ~120 ns for one (1000 x 3600) block.
 CHUNK_ELEMENTS = 65_536
-LIKELIHOODS = ("gaussian", "marginalised-normalisation")
 
 
 class GaussianLikelihood:

@@ -20,8 +20,8 @@ from iisim.errors import ConfigError
 from iisim.inference import importance, nested
 from iisim.inference.fisher import covariance
 from iisim.inference.results import InferenceResult
+from iisim.scenario.model import METHODS
 
-METHODS = ("auto", "dynesty", "importance")
 
 
 def default_draws(ndim: int) -> int:

@@ -128,11 +128,15 @@ def compute(fast: bool = False, say=lambda msg: None) -> dict:
 
 
 def reproduce(out_dir="results/paper", *, fast: bool = False, progress=None) -> Path:
-    """Run :func:`compute`, draw the figures and write report.html, report.md and
-    numbers.json into ``out_dir`` (replacing an earlier report there)."""
+    """Run :func:`compute`, draw the figures and write report.html, report.md,
+    numbers.json, figures/ and runs/<preset>/ (observations, scenario and inference
+    summary of each main run) into ``out_dir``, replacing an earlier report there."""
     from iisim.report.figures import draw_figures
     from iisim.report.render import build_rows, write_reports
-    from iisim.rundir import check_replaceable, provenance, staged_directory, write_json
+    from iisim.rundir import (
+        OBSERVATIONS, SCENARIO, check_replaceable, provenance, staged_directory, write_json,
+    )
+    from iisim.scenario.load import write_scenario
 
     say = progress or (lambda msg: None)
     out = Path(out_dir)
@@ -143,6 +147,12 @@ def reproduce(out_dir="results/paper", *, fast: bool = False, progress=None) -> 
     with staged_directory(out, force=True, marker=REPORT_MARKER) as tmp:
         say("drawing figures")
         figures = draw_figures(computed["runs"], tmp / "figures")
+        for preset, run in computed["runs"].items():  # the data behind every number
+            data = tmp / "runs" / preset
+            data.mkdir(parents=True)
+            run["table"].write(data / OBSERVATIONS, format="ascii.ecsv")
+            write_scenario(run["scenario"], data / SCENARIO)
+            write_json(data / "summary.json", run["result"].summary())
         numbers["rows"] = build_rows(numbers)
         numbers["provenance"] = provenance()
         numbers["wall_s"] = time.perf_counter() - start

@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from iisim.physics.visibility import VISIBILITY_FORMS  # noqa: F401  (re-exported)
+
 LIGHT_SECOND_M = 299_792_458.0
 SECONDS_PER_DAY = 86_400.0
 
 BASELINE_FRAMES = ("aperture-plane", "ground")
-VISIBILITY_FORMS = ("normalised", "paper-literal")
 LIKELIHOODS = ("gaussian", "marginalised-normalisation")
 METHODS = ("auto", "dynesty", "importance")
 PRIOR_KINDS = ("uniform", "log-uniform", "normal")

@@ -107,11 +107,17 @@ def test_vis2_vs_time_plots_measured_points(run):
     assert "static" in texts and "pulsating" in texts
 
 
-def test_default_baselines_share_no_aperture():
+def test_default_baselines_have_different_lengths():
+    # the square panel layout: sides 6.7 m (P1-P2, P1-P3, ...), diagonals 9.5 m (P1-P4)
     table = simulate(load_scenario("polaris-mace", ["campaign.nights=1"]))
-    assert ps.default_baselines(table) == ["P1-P2", "P3-P4"]
+    assert ps.default_baselines(table) == ["P1-P2", "P1-P4"]
+    # T1-T2 and T1-T3 are both foreshortened to ~12.4 m; T2-T3 (east-west) stays ~20 m
     table = simulate(load_scenario("polaris-tactic", ["campaign.nights=1"]))
-    assert ps.default_baselines(table) == ["T1-T2", "T1-T3"]
+    assert ps.default_baselines(table) == ["T1-T2", "T2-T3"]
+    # asking for more baselines than there are distinct lengths fills in table order
+    centred = simulate(load_scenario("polaris-mace", [
+        "campaign.nights=1", "apertures.panel[3].x_m=0.0", "apertures.panel[3].y_m=0.0"]))
+    assert len(ps.default_baselines(centred, n=6)) == 6
 
 
 def test_unknown_night_and_baseline_are_rejected(run):

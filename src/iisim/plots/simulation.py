@@ -143,24 +143,20 @@ def _title_name(table):
 def default_baselines(table, n=2):
     """The baselines shown by :func:`vis2_vs_time` when none are given.
 
-    With four or more apertures, the first ``n`` baselines (table order) that share no
-    aperture, as the paper's (T1, T2) and (T3, T4); otherwise the first ``n`` baselines.
+    The first ``n`` baselines (table order) whose median projected lengths differ by more
+    than 2 % from each other, so that the panels show different |V|^2 (on the square
+    panel layout the paper's disjoint pairs (T1, T2), (T3, T4) are redundant); filled up
+    in table order when there are fewer distinct lengths.
     """
     names, bidx = baseline_index(table)
-    if "ap_i" in table.colnames:
-        first = np.unique(bidx, return_index=True)[1]
-        ends = [{int(table["ap_i"][r]), int(table["ap_j"][r])} for r in first]
-    else:
-        ends = [set(name.split("-")) for name in names]
-    used, chosen = set(), []
-    if len(set().union(*ends)) >= 4:
-        for name, e in zip(names, ends):
-            if not e & used:
-                chosen.append(name)
-                used |= e
-            if len(chosen) == n:
-                return chosen
-    return names[:n]
+    uv = column_values(table, "uv_dist")
+    lengths = [float(np.median(uv[bidx == k])) for k in range(len(names))]
+    chosen = []
+    for k, length in enumerate(lengths):
+        if all(abs(length - lengths[j]) > 0.02 * max(length, lengths[j]) for j in chosen):
+            chosen.append(k)
+    chosen += [k for k in range(len(names)) if k not in chosen]
+    return [names[k] for k in chosen[:n]]
 
 
 # ----------------------------------------------------------------------------- Fig. 1

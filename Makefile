@@ -29,6 +29,7 @@ calibrate: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
+	$(BIN)/python benchmarks/bench_infer.py
 
 clean:
 	rm -rf $(VENV) results build src/*.egg-info

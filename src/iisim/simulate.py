@@ -92,6 +92,15 @@ def geometry(scenario: Scenario):
             "uvw": uvw, "pairs": pairs, "dropped_times": int((~keep).sum())}
 
 
+def flat_points(geo) -> dict:
+    """One entry per (time, baseline) point of :func:`geometry`, time-major:
+    ``mjd``, ``pair`` (baseline index), ``uvw`` (n, 3) and ``uv_m`` = |uv| (metres)."""
+    nt, npairs = geo["uvw"].shape[:2]
+    uvw = geo["uvw"].reshape(-1, 3)
+    return {"mjd": np.repeat(geo["mjd"], npairs), "pair": np.tile(np.arange(npairs), nt),
+            "uvw": uvw, "uv_m": np.hypot(uvw[:, 0], uvw[:, 1])}
+
+
 def simulate(scenario: Scenario, seed: int | None = None) -> Table:
     """Simulated observations of ``scenario``: an astropy Table with units.
 
@@ -105,10 +114,8 @@ def simulate(scenario: Scenario, seed: int | None = None) -> Table:
     names = np.array(baseline_names(scenario.apertures.names))
     sigma_pair = pair_sigma(scenario)
 
-    mjd = np.repeat(geo["mjd"], npairs)
-    pair = np.tile(np.arange(npairs), nt)
-    uvw = geo["uvw"].reshape(-1, 3)
-    uv_m = np.hypot(uvw[:, 0], uvw[:, 1])
+    points = flat_points(geo)
+    mjd, pair, uvw, uv_m = points["mjd"], points["pair"], points["uvw"], points["uv_m"]
     form = scenario.simulation.visibility
     model = star_vis2(star, mjd, uv_m, det.wavelength_m, form)
     static = star_vis2(star.static(), mjd, uv_m, det.wavelength_m, form)
@@ -141,8 +148,9 @@ def simulate(scenario: Scenario, seed: int | None = None) -> Table:
     for col, text in _DESCRIPTIONS.items():
         table[col].description = text
 
-    per_baseline = {str(n): float(snr(model[pair == k], sigma[pair == k]))
-                    for k, n in enumerate(names)}
+    # SNR^2 adds over points (paper eq. 9): one pass over the table, not one per baseline
+    snr_pair = np.sqrt(np.bincount(pair, (model / sigma) ** 2, minlength=npairs))
+    per_baseline = {str(n): float(v) for n, v in zip(names, snr_pair)}
     flux = photon_flux(scenario)
     table.meta.update({
         "iisim_version": __version__,

@@ -2,8 +2,9 @@
 
 The static model fixes every pulsation amplitude R1 ... R_{2K} at 0 and removes them
 from the free parameters; the other free parameters keep their priors. If nothing is left
-free, ln Z of the fixed model is its ln L. The ln Bayes factor is
-ln Z_pulsating - ln Z_static with error sqrt(err_p^2 + err_s^2).
+free, ln Z of the fixed model is its ln L. The ln Bayes factor,
+ln Z_pulsating - ln Z_static with error sqrt(err_p^2 + err_s^2), is
+:attr:`~iisim.inference.results.InferenceResult.ln_bayes` of the pulsating result.
 """
 
 from __future__ import annotations
@@ -26,9 +27,3 @@ def static_likelihood(likelihood):
     model = likelihood.model
     return likelihood.with_model(model.with_free(static_free(model.names),
                                                  static_fixed(model)))
-
-
-def bayes_factor(pulsating, static) -> tuple[float, float]:
-    """(ln B, error) of two :class:`~iisim.inference.results.InferenceResult`."""
-    return (pulsating.logz - static.logz,
-            float((pulsating.logz_err**2 + static.logz_err**2) ** 0.5))

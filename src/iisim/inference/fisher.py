@@ -78,16 +78,13 @@ def forecast(scenario) -> dict:
         ``likelihood``, ``n_points``, ``wall_s``.
     """
     from iisim.inference.parameters import ForwardModel
-    from iisim.simulate import geometry, pair_sigma
+    from iisim.simulate import flat_points, geometry, pair_sigma
 
     t_start = time.perf_counter()
-    geo = geometry(scenario)
-    nt, npairs = geo["uvw"].shape[:2]
-    uvw = geo["uvw"].reshape(-1, 3)
-    t_mjd = np.repeat(geo["mjd"], npairs)
-    baseline = np.hypot(uvw[:, 0], uvw[:, 1])
-    sigma = pair_sigma(scenario)[np.tile(np.arange(npairs), nt)]
-    model = ForwardModel.from_scenario(scenario, t_mjd, baseline)
+    points = flat_points(geometry(scenario))
+    t_mjd = points["mjd"]
+    sigma = pair_sigma(scenario)[points["pair"]]
+    model = ForwardModel.from_scenario(scenario, t_mjd, points["uv_m"])
     truth = model.truth_vector()
     cr = cramer_rao(model, sigma, truth, scenario.inference.likelihood)
     params = {}

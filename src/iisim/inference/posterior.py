@@ -18,7 +18,7 @@ import numpy as np
 
 from iisim.errors import ConfigError
 from iisim.inference import importance, nested
-from iisim.inference.fisher import covariance
+from iisim.inference.fisher import cramer_rao
 from iisim.inference.results import InferenceResult
 from iisim.scenario.model import METHODS
 
@@ -109,8 +109,7 @@ def _result(likelihood, samples, logz, logz_err, method, reason, ncall, t_start,
     cr = {}
     if model.ndim:
         try:
-            cov = covariance(model, likelihood.sigma, samples.mean(axis=0), likelihood.name)
-            cr = {n: float(np.sqrt(cov[j, j])) for j, n in enumerate(model.names)}
+            cr = cramer_rao(model, likelihood.sigma, samples.mean(axis=0), likelihood.name)
         except np.linalg.LinAlgError:
             cr = {n: float("nan") for n in model.names}
     return InferenceResult(

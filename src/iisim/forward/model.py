@@ -170,6 +170,21 @@ def first_null_diameter_mas(spatial_frequency):
         / RAD_PER_MAS
 
 
+def disk_vis2(baseline_m, wavelength_m, diameter_rad, u_ld=0.0, *, form="normalised",
+              variance_m2=0.0):
+    """|V|^2 of a disk of angular diameter ``diameter_rad`` (rad) at projected baselines
+    ``baseline_m`` (m), with no normalisation factor: averaged over two finite apertures
+    of offset variance ``variance_m2`` (m^2) where it is > 0
+    (:func:`iisim.physics.apertures.finite_aperture_vis2`, ``docs/physics.md`` section 11),
+    else the point-aperture |V|^2 in ``form`` (:func:`iisim.physics.visibility.vis2`,
+    paper eq. 5, section 2). Broadcasts like those functions; the one kernel of
+    :meth:`ForwardModel.evaluate` and of the likelihood's per-time reduction."""
+    if np.any(np.asarray(variance_m2) > 0):
+        return finite_aperture_vis2(baseline_m, wavelength_m, diameter_rad, u_ld=u_ld,
+                                    variance_m2=variance_m2)
+    return vis2(baseline_m, wavelength_m, diameter_rad, u_ld=u_ld, form=form)
+
+
 @dataclass(frozen=True, eq=False)
 class ForwardModel:
     """|V|^2 of the star at fixed data coordinates as a function of theta.
@@ -421,6 +436,12 @@ class ForwardModel:
         col = {n: theta[:, j:j + 1] for j, n in enumerate(self.names)}
         return theta, {n: col.get(n, v) for n, v in self.values.items()}
 
+    def parameter_values(self, theta, name) -> np.ndarray:
+        """(n,) value of parameter ``name`` in each row of theta (its fixed value in every
+        row when it is not free)."""
+        theta, p = self._columns(theta)
+        return np.array(np.broadcast_to(p[name], (len(theta), 1))[:, 0], dtype=float)
+
     def valid(self, theta) -> np.ndarray:
         """(n,) True where theta is finite with P > 0 (R(t) > 0, a positive diameter, is
         checked on evaluation)."""
@@ -464,13 +485,8 @@ class ForwardModel:
         :meth:`valid`."""
         theta, p = self._columns(theta)
         diameter = self.angular_diameter_rad(theta)
-        if self.is_finite:
-            v2 = finite_aperture_vis2(self.baseline_m, self.wavelength_m, diameter,
-                                      u_ld=p["u_ld"], variance_m2=self.variance_m2)
-        else:
-            v2 = vis2(self.baseline_m, self.wavelength_m, diameter, u_ld=p["u_ld"],
-                      form=self.form)
-        v2 = p["norm"] * v2
+        v2 = p["norm"] * disk_vis2(self.baseline_m, self.wavelength_m, diameter, p["u_ld"],
+                                   form=self.form, variance_m2=self.variance_m2)
         return np.broadcast_to(v2, diameter.shape), diameter
 
     def __call__(self, theta) -> np.ndarray:

@@ -55,6 +55,7 @@ from typing import ClassVar
 import numpy as np
 
 from iisim.errors import ConfigError, DataError
+from iisim.inference.reduction import reduction_for
 
 # 65,536 doubles = 512 kB per temporary: the visibility's half-dozen temporaries stay in
 # the 2 MB L2 cache. Measured 17-28 ns per model value at m = 3,600 to 700,000, against
@@ -74,7 +75,7 @@ class GaussianLikelihood:
     #: group index of each point, one normalisation per group integrated out (or None)
     scale_groups: np.ndarray | None = None
 
-    def __init__(self, model, vis2, sigma):
+    def __init__(self, model, vis2, sigma, *, reuse=None):
         self.model = model
         self.data = np.asarray(vis2, dtype=float)
         self.sigma = np.asarray(sigma, dtype=float)
@@ -84,7 +85,20 @@ class GaussianLikelihood:
         self.inv_var = self.inv_sigma**2
         self.norm_const = -0.5 * float(np.sum(np.log(2.0 * np.pi * self.sigma**2)))
         self.ncall = 0
-        self._compress()
+        if reuse is not None and _same_points(reuse.model, model):
+            # The same data under other free parameters (with_model): the compression and
+            # the reduction's tables carry over.
+            self._eval = reuse._eval.with_free(model.names, model.values)
+            self._w, self._g, self._d2 = reuse._w, reuse._g, reuse._d2
+            self._group_u = reuse._group_u
+            self.reduction = None if reuse.reduction is None \
+                else reuse.reduction.bind(self._eval)
+            if self.reduction is not None or reuse.reduction is None:
+                return
+        else:
+            self._compress()
+        self.reduction = reduction_for(self._eval, self._g, self._w, self._group_u,
+                                       getattr(self, "n_groups", None))
 
     def _compress(self):
         """Sufficient statistics on the distinct (t, |uv|, wavelength, group) points.
@@ -141,7 +155,22 @@ class GaussianLikelihood:
 
     def with_model(self, model):
         """The same data under another model (other free parameters)."""
-        return type(self)(model, self.data, self.sigma)
+        return type(self)(model, self.data, self.sigma, reuse=self)
+
+    def subsample(self, n_points: int):
+        """A likelihood of about ``n_points`` of the data points, for a first fit: every
+        k-th point of each normalisation group (each group keeps at least one), under
+        this likelihood's form -- with one normalisation integrated out in place of one
+        per group (a per-group fit by least squares has a free scale per group: hundreds
+        for the per-pair form)."""
+        m = self.model.ndata
+        step = max(1, int(np.ceil(m / n_points)))
+        codes = np.zeros(m, dtype=int) if self.scale_groups is None else self.scale_groups
+        order = np.argsort(codes, kind="stable")
+        first = np.searchsorted(codes[order], codes[order])
+        keep = np.sort(order[(np.arange(m) - first) % step == 0])
+        cls = MarginalisedNormLikelihood if self.scale_groups is not None else type(self)
+        return cls(self.model.take(keep), self.data[keep], self.sigma[keep])
 
     def _blocks(self):
         """(row step, [(column slice, model on those columns)]): at most CHUNK_ELEMENTS
@@ -175,6 +204,11 @@ class GaussianLikelihood:
         theta = np.atleast_2d(np.asarray(theta, dtype=float))
         out = np.full(len(theta), -np.inf)
         ok = np.flatnonzero(self.model.valid(theta))
+        if self.reduction is not None and ok.size:
+            done, mg, mmw, positive = self.reduction.sums(theta[ok])
+            ll = self._combine(mg, mmw)
+            out[ok[done]] = np.where(positive & np.isfinite(ll), ll, -np.inf)
+            ok = ok[~done]
         step, _ = self._blocks()
         for start in range(0, ok.size, step):
             rows = ok[start:start + step]
@@ -240,11 +274,11 @@ class MarginalisedNormLikelihood(GaussianLikelihood):
     nuisance: ClassVar[tuple[str, ...]] = ("norm",)
     treatment: ClassVar[str] = "free"
 
-    def __init__(self, model, vis2, sigma):
+    def __init__(self, model, vis2, sigma, *, reuse=None):
         if "norm" in model.names:
             raise ConfigError("inference.free", list(model.names),
                               "'norm' cannot be free when the likelihood marginalises it")
-        super().__init__(model, vis2, sigma)
+        super().__init__(model, vis2, sigma, reuse=reuse)
         self.marg_const = self.norm_const - 0.5 * self._d2 + 0.5 * np.log(2.0 * np.pi)
 
     @property
@@ -277,18 +311,20 @@ class GroupMarginalisedLikelihood(GaussianLikelihood):
     name: ClassVar[str] = "marginalised-groups"
     group_by: ClassVar[str]
 
-    def __init__(self, model, vis2, sigma, groups=None):
+    def __init__(self, model, vis2, sigma, groups=None, *, reuse=None):
         if "norm" in model.names:
             raise ConfigError("inference.free", list(model.names),
                               "'norm' cannot be free when the likelihood marginalises it")
         self.group_labels, self.scale_groups = group_codes(groups, model.ndata)
         self.n_groups = len(self.group_labels)
-        super().__init__(model, vis2, sigma)
+        super().__init__(model, vis2, sigma, reuse=reuse)
         # Distinct points sorted by group: each block of columns holds whole runs of
-        # groups, summed with np.add.reduceat.
-        order = np.argsort(self._group_u, kind="stable")
-        self._eval = self._eval.take(order)
-        self._w, self._g, self._group_u = self._w[order], self._g[order], self._group_u[order]
+        # groups, summed with np.add.reduceat (already so when reused).
+        if np.any(np.diff(self._group_u) < 0):
+            order = np.argsort(self._group_u, kind="stable")
+            self._eval = self._eval.take(order)
+            self._w, self._g = self._w[order], self._g[order]
+            self._group_u = self._group_u[order]
         self._block_width = None
         self._runs = {}
         self.marg_const = (self.norm_const - 0.5 * self._d2
@@ -305,7 +341,8 @@ class GroupMarginalisedLikelihood(GaussianLikelihood):
         return tuple(f"norm[{label}]" for label in self.group_labels)
 
     def with_model(self, model):
-        return type(self)(model, self.data, self.sigma, self.group_labels[self.scale_groups])
+        return type(self)(model, self.data, self.sigma, self.group_labels[self.scale_groups],
+                          reuse=self)
 
     def _group_runs(self, c):
         """(group indices, start offsets) of the runs of groups in column block ``c``."""
@@ -363,6 +400,16 @@ LIKELIHOODS: dict[str, type[GaussianLikelihood]] = {
     cls.name: cls for cls in (GaussianLikelihood, MarginalisedNormLikelihood,
                               PerNightLikelihood, PerPairLikelihood)
 }
+
+
+def _same_points(a, b) -> bool:
+    """True when models ``a`` and ``b`` are at the same data points (the arrays of one
+    model, as :meth:`ForwardModel.with_free` keeps them)."""
+    return (a.t_mjd is b.t_mjd and a.baseline_m is b.baseline_m
+            and np.shape(a.wavelength_m) == np.shape(b.wavelength_m)
+            and np.all(a.wavelength_m == b.wavelength_m)
+            and np.shape(a.variance_m2) == np.shape(b.variance_m2)
+            and np.all(a.variance_m2 == b.variance_m2))
 
 
 def group_codes(labels, n: int):

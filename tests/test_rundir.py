@@ -276,14 +276,14 @@ min_altitude_deg = 20.0
 
 def _slow_simulation(tmp_path, out):
     """``iisim simulate`` in another process, busy writing for many seconds (20
-    telescopes: 190 baselines x 3,600 times)."""
+    telescopes: 190 baselines x 3,600 times, as ECSV: FITS would take a second)."""
     scopes = "\n".join(f"[[apertures.telescope]]\nname = \"T{i}\"\neast_m = {7.0 * i}\n"
                        f"north_m = {3.0 * (i % 4)}\narea_m2 = 2.0\ndiameter_m = 1.5"
                        for i in range(20))
     path = tmp_path / "slow.toml"
     path.write_text(SLOW.format(telescopes=scopes))
     return subprocess.Popen([sys.executable, "-m", "iisim.cli", "simulate", str(path),
-                             "--out", str(out), "--no-figures"],
+                             "--out", str(out), "--no-figures", "--table-format", "ecsv"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 

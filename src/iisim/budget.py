@@ -31,8 +31,12 @@ from iisim.errors import ConfigError
 # dominated by astropy reading observations.ecsv (~2.6 kB per row while parsing).
 SIMULATE_BYTES_PER_POINT = 600
 SIMULATE_OVERHEAD_BYTES = 150e6
-INFER_BYTES_PER_POINT = 3500
+#: Fitting, per point, by the format the table is read from (None: already in memory).
+INFER_BYTES_PER_POINT = {"ecsv": 3500, "fits": 1000, None: 1000}
 INFER_OVERHEAD_BYTES = 150e6
+#: Observation tables of more rows than this are written as a FITS binary table, not
+#: ECSV (:func:`iisim.io.observations.table_format`).
+BINARY_FROM_ROWS = 100_000
 #: Fraction of the available memory a run may plan to use (the rest: the interpreter's
 #: own growth, allocator fragmentation, other processes).
 USABLE_FRACTION = 0.8
@@ -85,9 +89,22 @@ def simulate_bytes(n_points: int) -> int:
     return int(SIMULATE_OVERHEAD_BYTES + SIMULATE_BYTES_PER_POINT * n_points)
 
 
-def infer_bytes(n_points: int) -> int:
-    """Memory (bytes) to fit ``n_points`` points."""
-    return int(INFER_OVERHEAD_BYTES + INFER_BYTES_PER_POINT * n_points)
+def stored_format(n_points: int) -> str:
+    """The format a run of ``n_points`` points stores its observations in by default."""
+    return "fits" if n_points > BINARY_FROM_ROWS else "ecsv"
+
+
+def infer_per_point(fmt: str | None = None) -> int:
+    """Bytes per point of fitting a table read from ``fmt`` ("ecsv", "fits"; None:
+    already in memory)."""
+    return INFER_BYTES_PER_POINT[fmt]
+
+
+def infer_bytes(n_points: int, fmt: str | None = "auto") -> int:
+    """Memory (bytes) to fit ``n_points`` points read from a file of format ``fmt``
+    ("auto": the default format of that many points)."""
+    fmt = stored_format(n_points) if fmt == "auto" else fmt
+    return int(INFER_OVERHEAD_BYTES + infer_per_point(fmt) * n_points)
 
 
 def estimate(scenario) -> Budget:
@@ -143,7 +160,7 @@ def check_memory(scenario, *, infer: bool = False, available=None) -> Budget:
     budget = estimate(scenario)
     per_point, overhead = SIMULATE_BYTES_PER_POINT, SIMULATE_OVERHEAD_BYTES
     if infer:
-        per_point = max(per_point, INFER_BYTES_PER_POINT)
+        per_point = max(per_point, infer_per_point(stored_format(budget.n_points)))
         overhead = max(overhead, INFER_OVERHEAD_BYTES)
     _require(budget.n_points, f"({budget.n_times:,} times x {budget.n_pairs:,} baselines)",
              per_point, overhead, "simulating and fitting" if infer else "simulating",
@@ -151,10 +168,13 @@ def check_memory(scenario, *, infer: bool = False, available=None) -> Budget:
     return budget
 
 
-def check_infer_memory(n_points: int, available=None) -> None:
-    """Raise ConfigError when fitting ``n_points`` points would not fit in memory."""
-    _require(n_points, "(rows of observations.ecsv)", INFER_BYTES_PER_POINT,
-             INFER_OVERHEAD_BYTES, "fitting", available)
+def check_infer_memory(n_points: int, available=None, fmt: str | None = None) -> None:
+    """Raise ConfigError when fitting ``n_points`` points would not fit in memory;
+    ``fmt`` ("ecsv", "fits"): the table is still to be read from a file of that format."""
+    detail = "(rows of the observation table)" if fmt is None \
+        else f"(rows of the {fmt.upper()} observation table)"
+    _require(n_points, detail, infer_per_point(fmt), INFER_OVERHEAD_BYTES, "fitting",
+             available)
 
 
 def _require(n_points, detail, per_point, overhead, what, available) -> None:

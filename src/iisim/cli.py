@@ -63,7 +63,7 @@ def _simulate(args, figures=True, then_infer=False):
         check_memory(scenario, infer=True)
     try:
         return simulate_to_dir(scenario, args.out, force=args.force, figures=figures,
-                               progress=_progress)
+                               progress=_progress, table_format=args.table_format)
     except KeyboardInterrupt as exc:
         exc.add_note(f"nothing was written to {args.out}")
         raise
@@ -412,6 +412,15 @@ def _add_out(p) -> None:
     p.add_argument("--force", action="store_true", help="replace a non-empty --out")
 
 
+def _add_table_format(p) -> None:
+    from iisim.budget import BINARY_FROM_ROWS
+    from iisim.scenario.options import TABLE_FORMATS
+
+    p.add_argument("--table-format", choices=TABLE_FORMATS, default="auto",
+                   help="observations.ecsv (text) or observations-table.fits (FITS binary "
+                        f"table); auto (default): FITS above {BINARY_FROM_ROWS:,} points")
+
+
 def _add_scenario_args(p, seed=True) -> None:
     p.add_argument("scenario", help="preset name (see 'iisim presets') or scenario TOML file")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -472,6 +481,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     _add_out(p)
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    _add_table_format(p)
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("infer", help="infer the star's parameters from a run directory or "
@@ -492,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "inference.likelihood=\"marginalised-per-night\" (repeatable)")
     p.add_argument("--force", action="store_true", help="replace earlier inference outputs")
     p.add_argument("--accept-edited", action="store_true",
-                   help="fit observations.ecsv and scenario.toml even if they differ from "
+                   help="fit the observations and scenario.toml even if they differ from "
                         "what simulate wrote (edited data, deliberately)")
     _add_method(p)
     p.set_defaults(func=cmd_infer)
@@ -507,6 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     _add_out(p)
     _add_method(p)
+    _add_table_format(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("forecast", help="Cramer-Rao uncertainties of the free parameters")

@@ -17,9 +17,10 @@ from iisim.errors import ConfigError
 from iisim.inference import forecast, infer
 from iisim.inference.samplers import say
 from iisim.io.lock import locked
-from iisim.io.observations import write_observations
+from iisim.io.observations import FILE_NAMES, write_observations
+from iisim.io.observations import table_format as choose_format
 from iisim.io.rundir import (
-    CHECKPOINT, OBSERVATIONS, RUN, SCENARIO, check_replaceable, provenance, read_run,
+    CHECKPOINT, RUN, SCENARIO, check_replaceable, provenance, read_run,
     resolve, scenario_record, staged_directory, staged_files, write_json,
 )
 from iisim.progress import ProgressBar
@@ -39,24 +40,29 @@ def simulation_summary(table, scenario=None) -> dict:
 
 
 def simulate_to_dir(scenario: Scenario, out_dir, *, force: bool = False, figures: bool = True,
-                    progress=None) -> Path:
+                    progress=None, table_format: str = "auto") -> Path:
     """Simulate ``scenario`` and write observations, scenario, run.json and figures.
 
     Before computing: ``out_dir`` must be replaceable (:func:`iisim.io.rundir.
     check_replaceable`) and the simulation must fit in the available memory
-    (:func:`iisim.budget.check_memory`). Returns the run directory. Nothing is left
-    behind if anything fails or the run is interrupted.
+    (:func:`iisim.budget.check_memory`). The observations are ``observations.ecsv``, or
+    with more than 100,000 rows (``table_format="auto"``) or ``table_format="fits"`` the
+    FITS binary table ``observations-table.fits`` (:mod:`iisim.io.observations`).
+    Returns the run directory. Nothing is left behind if anything fails or the run is
+    interrupted.
     """
     say = progress or (lambda msg: None)
     out = resolve(out_dir)
     check_replaceable(out, force)
     budget = check_memory(scenario)
+    choose_format(budget.n_points, table_format)   # a bad choice is refused before computing
     say(f"simulating {scenario.name}: up to {budget.describe()}")
     with locked(out), ProgressBar(enabled=progress is not None) as bar:
         table = simulate(scenario, progress=bar.stage("simulating", 0.0, 0.3))
+        name = FILE_NAMES[choose_format(len(table), table_format)]
         with staged_directory(out, force=force) as tmp:
-            write_observations(table, tmp / OBSERVATIONS,
-                               progress=bar.stage(f"writing {OBSERVATIONS}", 0.3,
+            write_observations(table, tmp / name,
+                               progress=bar.stage(f"writing {name}", 0.3,
                                                   0.8 if figures else 1.0))
             write_scenario(scenario, tmp / SCENARIO)
             write_json(tmp / RUN, simulation_summary(table, scenario))
@@ -157,7 +163,6 @@ def plan_to_dir(out_dir, facility, targets, from_date, to_date, *, force: bool =
 # ---------------------------------------------------------------- OIFITS and data files
 
 OIFITS_NAME = "observations.fits"
-FITTED = "observations.ecsv"
 
 
 def export_run_dir(run_dir, out=None, *, force: bool = False) -> Path:
@@ -241,7 +246,8 @@ def infer_to_dir(table, scenario, options, out_dir, *, force=False, progress=Tru
 
     Writes ``posterior.ecsv``, ``summary.json`` (with a ``data`` block: source, points
     fitted, flagged points skipped, baselines, nights, wavelengths), the fitted points as
-    ``observations.ecsv``, and the figures corner, vis2_baseline (data and posterior
+    ``observations.ecsv`` (above 100,000 rows ``observations-table.fits``), and the
+    figures corner, vis2_baseline (data and posterior
     model against baseline) and, for the pulsating model, radius_curve (.png and .pdf),
     all-or-nothing; ``out_dir`` must be new or empty, or an earlier output with
     ``force``. Returns the :class:`~iisim.inference.results.InferenceResult`.
@@ -271,7 +277,7 @@ def infer_to_dir(table, scenario, options, out_dir, *, force=False, progress=Tru
     with staged_directory(out_dir, force=force, marker=SUMMARY) as tmp:
         result.to_table().write(tmp / POSTERIOR, format="ascii.ecsv")
         write_json(tmp / SUMMARY, summary)
-        table.write(tmp / FITTED, format="ascii.ecsv")
+        write_observations(table, tmp / FILE_NAMES[choose_format(len(table))])
         figures = {"corner": posterior_corner(result),
                    "vis2_baseline": vis2_baseline_plot(result, table)}
         if result.model.kind == "pulsating":

@@ -53,8 +53,9 @@ def simulate(scenario: Scenario, seed: int | None = None, progress=None) -> Tabl
     static = ForwardModel.star_vis2(scenario, mjd, uv_m, static=True, aperture_pairs=ap_pairs)
     budget = noise_budget(scenario, points)
     sigma = budget.sigma
-    # Median over each baseline's points (the constant sigma of the paper's law).
-    sigma_pair = np.array([np.median(sigma[pair == k]) for k in range(npairs)])
+    # Median over each baseline's points (the constant sigma of the paper's law); the
+    # points are time-major, so a baseline's points are one column.
+    sigma_pair = np.median(sigma.reshape(nt, npairs), axis=0)
     seed = scenario.simulation.seed if seed is None else seed
     rng = np.random.default_rng(seed)
     measured = model + sigma * rng.standard_normal(model.shape)

@@ -1,10 +1,12 @@
-"""One entry point for measured |V|^2 files: OIFITS, CSV or ECSV, by name or content."""
+"""One entry point for measured |V|^2 files: OIFITS, CSV or ECSV (or an observation table
+iisim wrote as FITS), by name or content."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from iisim.errors import DataError
+from iisim.io.observations import is_observation_fits
 from iisim.io.oifits import read_oifits
 from iisim.io.plaintable import read_plain_table
 
@@ -18,7 +20,9 @@ def read_data_file(path, *, wavelength_m=None, target=None):
 
     ``.fits``/``.oifits`` (also ``.fit``, ``.fts``) go to :func:`iisim.io.oifits.read_oifits`,
     ``.csv``/``.ecsv`` to :func:`iisim.io.plaintable.read_plain_table`; a file with another
-    suffix is recognised by its first bytes (a FITS primary header or an ECSV header).
+    suffix is recognised by its first bytes (a FITS primary header or an ECSV header). A
+    FITS file holding an iisim observation table (``observations-table.fits`` of a large
+    run, :mod:`iisim.io.observations`) is read like an ECSV one.
 
     Parameters
     ----------
@@ -50,5 +54,7 @@ def read_data_file(path, *, wavelength_m=None, target=None):
             raise DataError(f"{path}: unknown data format; give an OIFITS (.fits, .oifits), "
                             ".csv or .ecsv file")
     if suffix in FITS_SUFFIXES:
+        if is_observation_fits(path):
+            return read_plain_table(path, wavelength_m=wavelength_m, fmt="fits")
         return read_oifits(path, target=target)
     return read_plain_table(path, wavelength_m=wavelength_m, fmt=suffix.lstrip("."))

@@ -7,14 +7,14 @@ a run directory, ``numbers.json`` of a report) holding a ``manifest`` block::
                  "files": {"observations.ecsv": {"bytes": 81234, "sha256": "...",
                                                   "rows": 360}, ...}}
 
-with every other file of the directory, its size, SHA-256 checksum and, for ECSV tables,
-the number of data rows. The manifest answers two questions:
+with every other file of the directory, its size, SHA-256 checksum and, for ECSV and FITS
+tables, the number of data rows. The manifest answers two questions:
 
 - *is this directory iisim's own?* Only when the marker has this structure and every file
   in the directory is listed (or is iisim's scratch: a nested-sampling checkpoint): then,
   and only then, ``--force`` may replace it (:func:`foreign_files`);
-- *is this file what iisim wrote?* ``infer`` compares the checksum of
-  ``observations.ecsv`` before fitting it (:func:`changed`), so a truncated or edited
+- *is this file what iisim wrote?* ``infer`` compares the checksum of the observation
+  table before fitting it (:func:`changed`), so a truncated or edited
   table is refused instead of fitted.
 """
 
@@ -54,6 +54,29 @@ def ecsv_rows(path) -> int:
     return max(rows, 0)
 
 
+def fits_rows(path) -> int:
+    """Number of rows of the first binary table of a FITS file (its NAXIS2), from the
+    headers alone."""
+    from astropy.io import fits
+
+    with fits.open(path, memmap=True) as hdul:
+        return next((int(h.header["NAXIS2"]) for h in hdul[1:]
+                     if h.header.get("XTENSION") == "BINTABLE"), 0)
+
+
+def table_rows(path) -> int | None:
+    """Data rows of an ECSV or FITS table file, None for other files."""
+    suffix = Path(path).suffix
+    if suffix == ".ecsv":
+        return ecsv_rows(path)
+    if suffix == ".fits":
+        try:
+            return fits_rows(path)
+        except (OSError, ValueError, KeyError):
+            return None
+    return None
+
+
 def walk(directory):
     """(relative posix path, is a directory) of everything below ``directory``, sorted;
     symbolic links are reported, never followed."""
@@ -71,8 +94,9 @@ def walk(directory):
 def describe_file(path) -> dict:
     path = Path(path)
     entry = {"bytes": path.stat().st_size, "sha256": sha256(path)}
-    if path.suffix == ".ecsv":
-        entry["rows"] = ecsv_rows(path)
+    rows = table_rows(path)
+    if rows is not None:
+        entry["rows"] = rows
     return entry
 
 
@@ -146,5 +170,5 @@ def changed(directory, content: dict, name: str) -> str:
         return ""
     what = f"{path.stat().st_size} bytes, {entry.get('bytes')} when written"
     if "rows" in entry:
-        what = f"{ecsv_rows(path)} rows, {entry['rows']} when written; " + what
+        what = f"{table_rows(path)} rows, {entry['rows']} when written; " + what
     return f"{name} has changed since iisim wrote it ({what})"

@@ -21,6 +21,7 @@ from astropy.time import Time
 from iisim.errors import DataError
 from iisim.geometry.sky import offline_iers
 from iisim.io.measured import observation_table
+from iisim.io.observations import read_fits_table
 
 __all__ = ["ALIASES", "read_plain_table"]
 
@@ -177,11 +178,12 @@ def read_plain_table(path, wavelength_m=None, fmt=None):
     Parameters
     ----------
     path : path-like
-        ``.csv`` (comma-separated, header line with the column names) or ``.ecsv``.
+        ``.csv`` (comma-separated, header line with the column names) or ``.ecsv``, or an
+        observation table iisim wrote as FITS (:mod:`iisim.io.observations`).
     wavelength_m : float, optional
         Wavelength of every point, m, for a table without a wavelength column (an ECSV
         table written by iisim carries it in its metadata).
-    fmt : {"csv", "ecsv"}, optional
+    fmt : {"csv", "ecsv", "fits"}, optional
         The format; by default from the file name's suffix.
 
     Returns
@@ -200,12 +202,13 @@ def read_plain_table(path, wavelength_m=None, fmt=None):
     path = Path(path)
     where = str(path)
     fmt = (fmt or path.suffix.lower().lstrip(".")).lower()
-    if fmt not in ("csv", "ecsv"):
-        raise DataError(f"{where}: not a .csv or .ecsv file")
+    if fmt not in ("csv", "ecsv", "fits"):
+        raise DataError(f"{where}: not a .csv or .ecsv file (or an iisim FITS table)")
     if not path.is_file():
         raise DataError(f"{where}: no such file")
     try:
-        table = Table.read(path, format=f"ascii.{fmt}")
+        table = (read_fits_table(path) if fmt == "fits"
+                 else Table.read(path, format=f"ascii.{fmt}"))
     except Exception as exc:  # astropy's readers raise many kinds
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise DataError(f"{where}: not a readable {fmt.upper()} table "

@@ -1,8 +1,10 @@
 """Run directories: written all-or-nothing, replaced only when they are iisim's own, and
 checked before their data are fitted.
 
-A run directory holds ``observations.ecsv``, ``scenario.toml`` and ``run.json`` (written by
-``simulate``), figures, and the inference outputs added by ``infer``. ``run.json`` is the
+A run directory holds the observations (``observations.ecsv``, or above 100,000 rows the
+FITS binary table ``observations-table.fits``: :mod:`iisim.io.observations`),
+``scenario.toml`` and ``run.json`` (written by ``simulate``), figures, and the inference
+outputs added by ``infer``. ``run.json`` is the
 directory's marker: besides the run summary it records the file manifest
 (:mod:`iisim.io.manifest`: size, SHA-256 and row count of every file) and the simulated
 scenario with its hash (:func:`scenario_record`).
@@ -16,7 +18,7 @@ scenario with its hash (:func:`scenario_record`).
 - *never replaced unless it is iisim's own*: an existing directory is replaced only with
   ``force``, only when its marker is one iisim wrote and only when it holds nothing the
   manifest does not list (:func:`check_replaceable` names the foreign files);
-- *never fitted when changed*: :func:`read_run` refuses an ``observations.ecsv`` whose
+- *never fitted when changed*: :func:`read_run` refuses an observation table whose
   checksum differs from the manifest and a scenario whose simulated part differs from the
   one recorded at simulation (the ``[inference]`` section may change), unless the caller
   accepts edited data.
@@ -46,6 +48,8 @@ from iisim.interrupts import deferred_signals
 from iisim.io import manifest
 from iisim.io.lock import PARTIAL_TAG, locked, remove_stale_partials
 
+#: The observation table's name in a small run (:data:`iisim.io.observations.FILE_NAMES`
+#: has both).
 OBSERVATIONS = "observations.ecsv"
 SCENARIO = "scenario.toml"
 RUN = "run.json"
@@ -280,36 +284,43 @@ def _refuse_or_warn(message: str, accept_edited: bool) -> None:
 def read_run(run_dir, *, accept_edited: bool = False):
     """(scenario, observations table) of a run directory, checked against its run.json.
 
-    With a ``run.json`` written by ``simulate``: ``observations.ecsv`` must have the
-    checksum its manifest records and the scenario's simulated part (all but
-    :data:`FREE_TO_CHANGE`) must equal the one recorded; otherwise DataError says what
-    changed, or, with ``accept_edited``, a warning does. A directory without run.json
-    (observations from elsewhere) is read as it is.
+    With a ``run.json`` written by ``simulate``: the observation table (ECSV or FITS,
+    :func:`iisim.io.observations.find_observations`) must have the checksum its manifest
+    records and the scenario's simulated part (all but :data:`FREE_TO_CHANGE`) must equal
+    the one recorded; otherwise DataError says what changed, or, with ``accept_edited``,
+    a warning does. A directory without run.json (observations from elsewhere) is read
+    as it is. Before the table is read, fitting its rows must fit in memory
+    (:func:`iisim.budget.check_infer_memory`, from the manifest's row count).
     """
-    from iisim.io.observations import read_observations
+    from iisim.budget import check_infer_memory
+    from iisim.io.observations import find_observations, read_observations
     from iisim.scenario.load import load_scenario
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise DataError(f"{run_dir}: not a directory; give a run directory written by "
                         "'iisim simulate'")
-    for name in (OBSERVATIONS, SCENARIO):
-        if not (run_dir / name).is_file():
-            raise DataError(f"{run_dir}: missing {name}; give a run directory written by "
-                            "'iisim simulate'")
+    observations = find_observations(run_dir)
+    if not (run_dir / SCENARIO).is_file():
+        raise DataError(f"{run_dir}: missing {SCENARIO}; give a run directory written by "
+                        "'iisim simulate'")
     content = None
     if (run_dir / RUN).exists():
         content, why = manifest.read_marker(run_dir, RUN)
         if content is None:
-            warnings.warn(f"{run_dir}: {why}, so iisim cannot check that {OBSERVATIONS} and "
-                          f"{SCENARIO} are what simulate wrote", IisimWarning, stacklevel=2)
+            warnings.warn(f"{run_dir}: {why}, so iisim cannot check that {observations.name} "
+                          f"and {SCENARIO} are what simulate wrote", IisimWarning,
+                          stacklevel=2)
         else:
-            diff = manifest.changed(run_dir, content, OBSERVATIONS)
+            diff = manifest.changed(run_dir, content, observations.name)
             if diff:
                 _refuse_or_warn(f"{run_dir}: {diff}; a truncated or edited table gives "
                                 "wrong results", accept_edited)
+            rows = content["manifest"]["files"].get(observations.name, {}).get("rows")
+            if rows is not None:
+                check_infer_memory(int(rows), fmt=observations.suffix.lstrip("."))
     scenario = load_scenario(run_dir / SCENARIO)
-    table = read_observations(run_dir / OBSERVATIONS)
+    table = read_observations(observations)
     if content is not None and "scenario_sha256" in content \
             and content["scenario_sha256"] != scenario_hash(scenario):
         changes = scenario_changes(content.get("simulated_scenario", {}), scenario)

@@ -235,8 +235,9 @@ def reproduce(out_dir="results/paper", *, fast: bool = False, progress=None) -> 
     numbers.json (every number, the table's rows and the findings with the values behind
     them), figures/ and runs/<preset>/ (observations, scenario and inference summary of
     each main run) into ``out_dir``, replacing an earlier report there."""
+    from iisim.io.observations import FILE_NAMES, table_format, write_observations
     from iisim.io.rundir import (
-        OBSERVATIONS, SCENARIO, check_replaceable, provenance, staged_directory, write_json,
+        SCENARIO, check_replaceable, provenance, staged_directory, write_json,
     )
     from iisim.report.figures import draw_figures
     from iisim.report.findings import findings
@@ -256,7 +257,8 @@ def reproduce(out_dir="results/paper", *, fast: bool = False, progress=None) -> 
         for preset, run in computed["runs"].items():  # the data behind every number
             data = tmp / "runs" / preset
             data.mkdir(parents=True)
-            run["table"].write(data / OBSERVATIONS, format="ascii.ecsv")
+            name = FILE_NAMES[table_format(len(run["table"]))]
+            write_observations(run["table"], data / name)
             write_scenario(run["scenario"], data / SCENARIO)
             write_json(data / "summary.json", run["result"].summary())
         numbers["rows"] = build_rows(numbers)

@@ -38,6 +38,8 @@ MODELS = ("pulsating", "ud", "ld")
 DEFAULT_FREE = {"pulsating": ("R", "R1", "R2"), "ud": ("theta_ud_mas",),
                 "ld": ("theta_ld_mas", "u_ld")}
 METHODS = ("auto", "dynesty", "importance")
+#: Observation-table formats on disk (``--table-format``; :mod:`iisim.io.observations`).
+TABLE_FORMATS = ("auto", "ecsv", "fits")
 PRIOR_KINDS = ("uniform", "log-uniform", "normal")
 DYNESTY_BOUNDS = ("none", "single", "multi", "balls", "cubes")
 DYNESTY_SAMPLES = ("auto", "unif", "rwalk", "slice", "rslice")

@@ -239,9 +239,10 @@ def read_fits_table(path) -> Table:
             values = data[name]
             dtype = np.dtype(info["dtype"])
             if dtype.kind == "U":
-                values = np.char.decode(values, "utf-8") if values.dtype.kind == "S" \
-                    and values.size and int(values.view(np.uint8).max()) > 127 \
-                    else values.astype(dtype.kind)
+                raw = np.ascontiguousarray(values)
+                beyond_ascii = raw.dtype.kind == "S" and raw.size \
+                    and int(raw.view(np.uint8).max()) > 127
+                values = np.char.decode(raw, "utf-8") if beyond_ascii else raw.astype("U")
             else:
                 values = np.asarray(values, dtype=dtype.newbyteorder("="))
             table[name] = values

@@ -5,8 +5,9 @@ Simulating and fitting each run in a fresh interpreter; the peak resident memory
 (``ru_maxrss``) beyond what the interpreter held after importing iisim is compared with
 :func:`iisim.budget.estimate` (fitting: importance sampling, no static model).
 
-Usage: ``python benchmarks/bench_memory.py [--infer] [TELESCOPES:NIGHTS ...]`` (default
-3:15 30:15 30:45 100:15; the last takes several minutes).
+Usage: ``python benchmarks/bench_memory.py [--infer] [--format auto|ecsv|fits]
+[TELESCOPES:NIGHTS ...]`` (default 3:15 30:15 30:45 100:15; the observation table in the
+format ``simulate`` chooses, or the one given).
 """
 
 from __future__ import annotations
@@ -19,11 +20,12 @@ import tempfile
 CHILD = r"""
 import json, resource, sys, time
 import numpy as np
-from iisim.budget import estimate
+from iisim.budget import estimate, infer_bytes
 from iisim.scenario.load import load_scenario
 import iisim.pipeline as pipeline, iisim.plots.simulation, iisim.plots.inference
 
 mode, out, ntel, nights = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+fmt = sys.argv[5]
 raw = load_scenario("polaris-tactic").to_dict()
 angle = 2 * np.pi * np.arange(ntel) / ntel
 raw["apertures"]["telescope"] = [
@@ -37,18 +39,21 @@ budget = estimate(scenario)
 rss = lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 base, t = rss(), time.perf_counter()
 if mode == "simulate":
-    pipeline.simulate_to_dir(scenario, out)
+    pipeline.simulate_to_dir(scenario, out, table_format=fmt)
     estimate_bytes = budget.simulate_bytes
 else:
     pipeline.infer_run_dir(out, progress=False, method="importance")
-    estimate_bytes = budget.infer_bytes
+    from iisim.io.observations import find_observations
+    estimate_bytes = infer_bytes(budget.n_points, find_observations(out).suffix[1:])
+from iisim.io.observations import find_observations
 print(json.dumps({"points": budget.n_points, "peak": rss() - base,
+                  "format": find_observations(out).suffix[1:],
                   "seconds": time.perf_counter() - t, "estimate": estimate_bytes}))
 """
 
 
-def _child(mode, out, ntel, nights):
-    proc = subprocess.run([sys.executable, "-c", CHILD, mode, out, ntel, nights],
+def _child(mode, out, ntel, nights, fmt="auto"):
+    proc = subprocess.run([sys.executable, "-c", CHILD, mode, out, ntel, nights, fmt],
                           capture_output=True, text=True)
     if proc.returncode:
         raise RuntimeError(proc.stderr.strip().splitlines()[-1])
@@ -57,19 +62,25 @@ def _child(mode, out, ntel, nights):
 
 def main(argv) -> None:
     infer = "--infer" in argv
+    fmt = "auto"
+    if "--format" in argv:
+        fmt = argv[argv.index("--format") + 1]
+        argv = [a for i, a in enumerate(argv) if i not in (argv.index("--format"),
+                                                           argv.index("--format") + 1)]
     configs = [a for a in argv if a != "--infer"] or ["3:15", "30:15", "30:45", "100:15"]
     for config in configs:
         ntel, nights = config.split(":")
         with tempfile.TemporaryDirectory() as tmp:
             out = f"{tmp}/run"
             try:
-                sim = _child("simulate", out, ntel, nights)
-                fit = _child("infer", out, ntel, nights) if infer else None
+                sim = _child("simulate", out, ntel, nights, fmt)
+                fit = _child("infer", out, ntel, nights, fmt) if infer else None
             except RuntimeError as exc:
                 print(config, "failed:", exc)
                 continue
         line = (f"{int(ntel):4d} telescopes {int(nights):3d} nights {sim['points']:>10,} "
-                f"points: simulate peak {sim['peak'] / 1e6:7.0f} MB (estimate "
+                f"points ({sim['format']}): simulate peak "
+                f"{sim['peak'] / 1e6:7.0f} MB (estimate "
                 f"{sim['estimate'] / 1e6:7.0f} MB) {sim['seconds']:6.1f} s")
         if fit:
             line += (f"; infer peak {fit['peak'] / 1e6:7.0f} MB (estimate "

@@ -23,16 +23,17 @@ from iisim.errors import ConfigError
 
 # Bytes per (time, baseline) point and fixed overheads: the peak resident memory beyond an
 # interpreter that has imported iisim, measured by benchmarks/bench_memory.py (3 to 100
-# telescopes, 1,800 to 2,970,000 points: simulating into a run directory peaked at 40 MB
-# for 1,800 points, 441 MB for 783,000 and 1,027 MB for 2,970,000; fitting peaked at 85 MB
-# for 27,000 points and 273 MB for 87,000), rounded up so that every measured run lies
-# below its estimate. Simulating keeps the table (~260 B/point: 17 float columns, the ISO
-# time and baseline name as text) while it is formatted in chunks and drawn. Fitting is
-# dominated by astropy reading observations.ecsv (~2.6 kB per row while parsing).
-SIMULATE_BYTES_PER_POINT = 600
+# telescopes, 1,800 to 2,970,000 points, figures included): simulating into a run
+# directory peaked at 177 MB for 261,000 points, 348 MB for 783,000 and 1,324 MB for
+# 2,970,000 (446 B/point, of which the table itself is ~285 B/point: 20 numeric columns,
+# the ISO time and baseline name as text); fitting a FITS table peaked at 589 MB for
+# 783,000 points and 2,278 MB for 2,970,000 (767 B/point: the table, the likelihood's
+# arrays, the Jacobian), an ECSV table at 813 MB for 261,000 (astropy's ECSV parser,
+# ~2.6 kB per row). Rounded up, so that every measured run lies below its estimate.
+SIMULATE_BYTES_PER_POINT = 500
 SIMULATE_OVERHEAD_BYTES = 150e6
 #: Fitting, per point, by the format the table is read from (None: already in memory).
-INFER_BYTES_PER_POINT = {"ecsv": 3500, "fits": 1000, None: 1000}
+INFER_BYTES_PER_POINT = {"ecsv": 3500, "fits": 850, None: 850}
 INFER_OVERHEAD_BYTES = 150e6
 #: Observation tables of more rows than this are written as a FITS binary table, not
 #: ECSV (:func:`iisim.io.observations.table_format`).

@@ -69,8 +69,9 @@ MIN_POINTS = 20_000
 MIN_POINTS_PER_CELL = 16
 #: Points evaluated at a time while segments are built (bounds the temporaries' memory).
 BUILD_POINTS = 262_144
-#: Cells x rows evaluated at a time (bounds the gathered coefficients' memory).
-EVAL_ELEMENTS = 16_384
+#: Cells x rows evaluated at a time: the gathered coefficients (400 kB per 1,000) stay in
+#: cache (600 cells: 150 us per row at 4,096, 260 at 16,384, 520 at 262,144).
+EVAL_ELEMENTS = 4_096
 
 _MISSING, _EXACT = -1, -2
 

@@ -73,3 +73,31 @@ def test_forecast_matches_fisher_of_simulated_table():
         assert out["parameters"][name]["cr_std"] == pytest.approx(value, rel=1e-6)
         assert out["parameters"][name]["percent"] == pytest.approx(
             100 * value / abs(model.truths()[name]), rel=1e-6)
+
+
+@pytest.mark.parametrize("free, u_ld, finite", [
+    (("R", "R1", "R2", "P", "t0", "norm"), 0.0, False),
+    (("R", "R1", "R2", "u_ld"), 0.35, True),
+])
+def test_chain_rule_jacobian_equals_central_differences_of_the_model(free, u_ld, finite):
+    """The forward model's Jacobian (through the angular diameter) against central
+    differences of the whole model (2k shifted models, Richardson-extrapolated: accurate
+    to ~1e-10), to 1e-6 of each column's largest value."""
+    scenario = load_scenario("polaris-tactic", [f"inference.free={list(free)}".replace("'", '"'),
+                                                f"star.limb_darkening={u_ld}"])
+    rng = np.random.default_rng(4)
+    t = 60980.6 + np.sort(rng.uniform(0, 10, 400))
+    b = rng.uniform(10, 250, 400)
+    model = ForwardModel.for_star(scenario.star, t, b, 420e-9, free=free,
+                                  variance_m2=rng.uniform(0.1, 0.6, 400) if finite else 0.0)
+    truth = model.truth_vector()
+    k = truth.size
+
+    def central(rel):
+        h = rel * model.scales()
+        shifted = model(truth[None, :] + np.concatenate([np.diag(h), -np.diag(h)]))
+        return ((shifted[:k] - shifted[k:]) / (2 * h[:, None])).T
+
+    want = (4 * central(5e-4) - central(1e-3)) / 3
+    error = np.abs(model.jacobian(truth) - want).max(axis=0) / np.abs(want).max(axis=0)
+    assert np.all(error < 1e-6), error

@@ -493,6 +493,45 @@ class ForwardModel:
         """Model |V|^2, shape (n, m)."""
         return self.evaluate(theta)[0]
 
+    def jacobian(self, theta, rel_step: float = 1e-4) -> np.ndarray:
+        """d model / d theta (m, k) at one parameter vector, by the chain rule.
+
+        A point's |V|^2 depends on the parameters through the angular diameter theta_D at
+        its time, the limb darkening and the factor norm, so
+        d m / d theta_j = norm (d |V|^2 / d theta_D) (d theta_D / d theta_j): the first
+        factor by a central difference of relative step ``rel_step`` in theta_D (two
+        visibility evaluations, whatever the number of parameters), the second by central
+        differences of theta_D(t) alone (steps ``rel_step`` times :meth:`scales`); the
+        column of norm is |V|^2 / norm, that of u_ld a central difference of step
+        ``rel_step``. Rows must be :meth:`valid` with theta_D > 0.
+        """
+        theta = np.asarray(theta, dtype=float)
+        _, p = self._columns(theta[None, :])
+        norm, u_ld = float(np.ravel(p["norm"])[0]), float(np.ravel(p["u_ld"])[0])
+        diameter = self.angular_diameter_rad(theta[None, :])[0]
+
+        def v2(d, u=u_ld):
+            return disk_vis2(self.baseline_m, self.wavelength_m, d, u, form=self.form,
+                             variance_m2=self.variance_m2)
+
+        out = np.empty((self.ndata, theta.size))
+        shape = [j for j, n in enumerate(self.names) if n not in ("norm", "u_ld")]
+        if shape:
+            dv2 = (v2(diameter * (1 + rel_step)) - v2(diameter * (1 - rel_step))) \
+                / (2 * rel_step * diameter)
+            h = rel_step * self.scales()[shape]
+            step = np.zeros((len(shape), theta.size))
+            step[np.arange(len(shape)), shape] = h
+            dd = (self.angular_diameter_rad(theta + step)
+                  - self.angular_diameter_rad(theta - step)) / (2 * h[:, None])
+            out[:, shape] = (norm * dv2 * dd).T
+        if "norm" in self.names:
+            out[:, self.names.index("norm")] = v2(diameter)
+        if "u_ld" in self.names:
+            out[:, self.names.index("u_ld")] = norm * (
+                v2(diameter, u_ld + rel_step) - v2(diameter, u_ld - rel_step)) / (2 * rel_step)
+        return out
+
     def at_truth(self) -> np.ndarray:
         """Model |V|^2 (m,) at the scenario's values of every parameter (the truth)."""
         return self(self.truth_vector()[None, :])[0]

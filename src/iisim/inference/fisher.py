@@ -2,9 +2,13 @@
 
 For independent Gaussian errors the Fisher matrix is F = J^T diag(1/s^2) J with
 J_ij = d m_i / d theta_j (e.g. Tegmark, Taylor & Heavens 1997, eq. 15); the Cramer-Rao
-bound on parameter j is sqrt((F^-1)_jj). J is taken by central finite differences with a
-step of 1e-4 times a typical size of each parameter (all 2k shifted models in one
-vectorised evaluation); the tests check it against a numerical Hessian of -ln L.
+bound on parameter j is sqrt((F^-1)_jj). J of a forward model is its chain-rule Jacobian
+(:meth:`iisim.forward.model.ForwardModel.jacobian`: the parameters act through the angular
+diameter at each time, so two visibility evaluations serve any number of parameters; at
+2.97 million points 3x faster than the 2k shifted models of a plain central difference);
+of another model, central finite differences with a step of 1e-4 times a typical size of
+each parameter (all 2k shifted models in one vectorised evaluation). The tests check both
+against a numerical Hessian of -ln L.
 
 A likelihood that integrates out nuisance parameters (its ``nuisance``, e.g. ``norm`` for
 the marginalised-normalisation form) is treated by adding them to the parameters,
@@ -23,7 +27,10 @@ REL_STEP = 1e-4
 
 
 def jacobian(model, theta, rel_step: float = REL_STEP) -> np.ndarray:
-    """d model / d theta at one parameter vector: shape (m, k), central differences."""
+    """d model / d theta at one parameter vector: shape (m, k); the model's own
+    ``jacobian`` when it has one, else central differences."""
+    if hasattr(model, "jacobian"):
+        return model.jacobian(theta, rel_step)
     theta = np.asarray(theta, dtype=float)
     h = rel_step * model.scales()
     shifts = np.concatenate([np.diag(h), -np.diag(h)])

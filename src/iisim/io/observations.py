@@ -233,12 +233,16 @@ def read_fits_table(path) -> Table:
             raise DataError(f"{path}: not an iisim observation table (no {EXTNAME} HDU with "
                             "its JSON block); an OIFITS file is read by 'iisim infer FILE'")
         block = json.loads(bytes(np.asarray(hdul[0].data, dtype=np.uint8)).decode("utf-8"))
-        data = hdul[EXTNAME].data
+        # the records as stored (astropy's own field access decodes text slowly: 3.5 s of
+        # 3 million rows)
+        data = np.ndarray.view(hdul[EXTNAME].data, np.ndarray)
         table = Table(meta=block.get("meta", {}))
         for name, info in block["columns"].items():
             values = data[name]
             dtype = np.dtype(info["dtype"])
-            if dtype.kind == "U":
+            if dtype.kind == "b":
+                values = values == ord("T")
+            elif dtype.kind == "U":
                 raw = np.ascontiguousarray(values)
                 beyond_ascii = raw.dtype.kind == "S" and raw.size \
                     and int(raw.view(np.uint8).max()) > 127

@@ -60,7 +60,7 @@ CASES = {
     "cli-infer-100": ("cli-infer", 100, 1),
     "infer-3.6k": ("infer", 0, 5),
     "infer-114k": ("infer", 20, 3),
-    "infer-735k": ("infer", 50, 1),
+    "infer-735k": ("infer", 50, 3),
 }
 GROUPS = {"simulate": ("simulate-50", "simulate-100"),
           "cli": ("cli-simulate-100", "cli-infer-100"),

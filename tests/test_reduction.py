@@ -244,3 +244,17 @@ def test_laplace_fit_from_a_subsample_finds_the_mode_of_the_full_data(small, mon
         want = full.theta + std * z
     assert np.max(np.abs(quick.theta - want) / std) < 2e-3
     np.testing.assert_allclose(quick.cov, full.cov, rtol=0.02)
+
+
+def test_distinct_rows_as_numpy_finds_them():
+    """The likelihood's compression key against np.unique(axis=0) (order and counts)."""
+    from iisim.inference.likelihood import _unique_rows
+
+    rng = np.random.default_rng(0)
+    cols = [rng.integers(0, 5, 3000).astype(float), rng.integers(0, 7, 3000) * 0.5,
+            np.repeat([0.0, 0.25, 0.5], 1000), rng.integers(0, 3, 3000)]
+    _, first, inverse, counts = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
+                                          return_inverse=True, return_counts=True)
+    got = _unique_rows(cols)
+    for a, b in zip(got, (first, inverse.ravel(), counts)):
+        np.testing.assert_array_equal(a, b)

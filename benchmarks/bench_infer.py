@@ -89,11 +89,17 @@ def run_iisim(table, scenario, seed, compare_static=None):
             "ln_bayes": result.ln_bayes}
 
 
-def calls_per_second(scenario, n_points, seed=0, min_time=1.0):
-    """Batched-likelihood throughput on synthetic data of ``n_points`` points."""
+def calls_per_second(scenario, n_points, seed=0, min_time=1.0, n_times=None):
+    """Batched-likelihood throughput on synthetic data of ``n_points`` points: each at its
+    own time (the exact sums), or ``n_times`` times of n_points / n_times baselines each
+    (an array's layout: the per-time reduction, iisim.inference.reduction)."""
     rng = np.random.default_rng(seed)
     start_mjd = scenario.campaign.windows_mjd[0][0]
-    t = start_mjd + rng.uniform(0, 15, n_points)
+    if n_times is None:
+        t = start_mjd + rng.uniform(0, 15, n_points)
+    else:
+        t = np.repeat(start_mjd + np.sort(rng.uniform(0, 15, n_times)), n_points // n_times)
+        n_points = t.size
     b = rng.uniform(6.0, 9.6, n_points)
     model = ForwardModel.from_scenario(scenario, t, b)
     truth = model.truth_vector()
@@ -114,7 +120,8 @@ def calls_per_second(scenario, n_points, seed=0, min_time=1.0):
         n += 1
     scalar = n / (time.perf_counter() - start)
     return {"n_points": n_points, "batch_rows": batch, "batched_calls_per_s": batched,
-            "scalar_calls_per_s": scalar}
+            "scalar_calls_per_s": scalar, "n_times": n_times or n_points,
+            "reduced": like.reduction is not None}
 
 
 def main(argv=None):
@@ -149,7 +156,8 @@ def main(argv=None):
             "std_over_cr": dict(zip(("R", "R1", "R2"), (std / cr).tolist())),
             "method": last.get("method", "dynesty (plain)"),
         }
-    throughput = [calls_per_second(scenario, 3600), calls_per_second(scenario, 700_000)]
+    throughput = [calls_per_second(scenario, 3600), calls_per_second(scenario, 700_000),
+                  calls_per_second(scenario, 700_000, n_times=600)]
     out = {
         "scenario": "polaris-mace", "n_points": len(table), "repeats": args.repeats,
         "cramer_rao_std": dict(zip(("R", "R1", "R2"), cr.tolist())),
@@ -177,9 +185,10 @@ def main(argv=None):
           f"{out['speedup_wall_median_no_static']:.1f}x")
     print(f"ln Z (iisim) - ln Z (plain) = {out['logz_difference']:+.3f}")
     for t in throughput:
-        print(f"likelihood at {t['n_points']:>7d} points: {t['batched_calls_per_s']:10.0f} "
-              f"calls/s batched ({t['batch_rows']} rows), {t['scalar_calls_per_s']:8.0f} "
-              "calls/s scalar")
+        print(f"likelihood at {t['n_points']:>7d} points, {t['n_times']:>6d} times: "
+              f"{t['batched_calls_per_s']:10.0f} calls/s batched ({t['batch_rows']} rows), "
+              f"{t['scalar_calls_per_s']:8.0f} calls/s scalar"
+              + (" (per-time reduction)" if t["reduced"] else ""))
     return out
 
 

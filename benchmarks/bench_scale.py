@@ -183,16 +183,19 @@ def run_cli(n_telescopes: int, mem_limit_gb: float, timeout_s: float,
             if limit is not None:
                 resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
-        start = time.perf_counter()
-        proc = subprocess.Popen([str(iisim_exe), "simulate", str(toml), "--out", str(out),
-                                 "--no-figures"], stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True, preexec_fn=set_limit)
-        try:
-            stdout, stderr = proc.communicate(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            stdout, stderr = proc.communicate()
-        wall = time.perf_counter() - start
+        def timed_child(*cli_args):
+            start = time.perf_counter()
+            proc = subprocess.Popen([str(iisim_exe), *cli_args], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True, preexec_fn=set_limit)
+            try:
+                stdout, stderr = proc.communicate(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                stdout, stderr = proc.communicate()
+            return proc, stdout, stderr, time.perf_counter() - start
+
+        proc, stdout, stderr, wall = timed_child("simulate", str(toml), "--out", str(out),
+                                                 "--no-figures")
         rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
         sizes = {p.name: p.stat().st_size for p in out.glob("*")} if out.exists() else {}
         run_json = out / "run.json"
@@ -205,16 +208,7 @@ def run_cli(n_telescopes: int, mem_limit_gb: float, timeout_s: float,
         if proc.returncode == 0:
             table_mb = _table_mb(out)
         if then_infer and proc.returncode == 0:
-            start = time.perf_counter()
-            proc = subprocess.Popen([str(iisim_exe), "infer", str(out)],
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                    preexec_fn=set_limit)
-            try:
-                stdout, stderr = proc.communicate(timeout=timeout_s)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                stdout, stderr = proc.communicate()
-            wall = time.perf_counter() - start
+            proc, stdout, stderr, wall = timed_child("infer", str(out))
             # RUSAGE_CHILDREN is the largest child so far: the simulation's is known
             rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     tail = (stderr.strip().splitlines() or [""])[-1]

@@ -37,6 +37,7 @@ from astropy.table import Table
 from iisim.budget import stored_format
 from iisim.errors import ConfigError, DataError
 from iisim.inference.data import check_observations
+from iisim.io.rundir import json_default
 from iisim.scenario.options import TABLE_FORMATS
 
 #: The observation table's file name in a run directory, per format.
@@ -142,14 +143,6 @@ def _ecsv_text(table: Table) -> str:
 
 # ------------------------------------------------------------------------------ FITS
 
-def _json_default(value):
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot write {type(value).__name__} to JSON")
-
-
 def _fits_column(table, name):
     """(fits.Column definition, big-endian dtype of its records, encoder of a chunk)."""
     col = table[name]
@@ -196,7 +189,7 @@ def _write_fits(table: Table, path, progress=None) -> None:
                              "dtype": np.asarray(table[c][:0]).dtype.str}
                          for c in table.colnames},
              "meta": dict(table.meta)}
-    payload = json.dumps(block, default=_json_default).encode("utf-8")
+    payload = json.dumps(block, default=json_default).encode("utf-8")
     primary = fits.PrimaryHDU(np.frombuffer(payload, dtype=np.uint8))
     primary.header["IIFORMAT"] = (FORMAT, "iisim observation table")
     primary.header["COMMENT"] = ("The data of this HDU are UTF-8 JSON: the table's meta, "

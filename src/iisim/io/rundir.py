@@ -220,10 +220,11 @@ def provenance() -> dict:
 
 
 def write_json(path, data) -> None:
-    Path(path).write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    Path(path).write_text(json.dumps(data, indent=2, default=json_default) + "\n")
 
 
-def _json_default(value):
+def json_default(value):
+    """JSON form of numpy scalars and arrays (``json.dumps(..., default=json_default)``)."""
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
@@ -234,7 +235,7 @@ def _json_default(value):
 def simulated_part(scenario) -> dict:
     """The scenario's fields that the simulated data depend on (all but
     :data:`FREE_TO_CHANGE`), JSON-ready."""
-    raw = json.loads(json.dumps(scenario.to_dict(), default=_json_default))
+    raw = json.loads(json.dumps(scenario.to_dict(), default=json_default))
     return {k: v for k, v in raw.items() if k not in FREE_TO_CHANGE}
 
 

@@ -4,8 +4,10 @@ fitting them needs, known before anything is computed.
 :func:`estimate` counts the points of a scenario from its campaign windows and aperture
 pairs alone (no astropy, no arrays of the campaign's size), an upper bound since points
 below the altitude limit are dropped only later, and turns them into bytes with the
-per-point costs measured for iisim's simulation, ECSV writing, figures and inference
-(``benchmarks/bench_memory.py`` measures them again). :func:`check_memory` refuses, in
+per-point costs measured for iisim's simulation, table writing, figures and inference
+(the latter by the format the table is read from: ECSV or, above
+:data:`BINARY_FROM_ROWS` rows, FITS; ``benchmarks/bench_memory.py`` measures them
+again). :func:`check_memory` refuses, in
 one line naming the number of points, the memory needed and what to change, a scenario
 that would not fit in the memory the machine has available now.
 """

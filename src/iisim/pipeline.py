@@ -103,7 +103,7 @@ def infer_run_dir(run_dir, *, force=False, progress=True, method=None,
 
     run_dir = Path(run_dir)
     with locked(resolve(run_dir)):
-        scenario, table = read_run(run_dir, accept_edited=accept_edited)
+        scenario, table = read_run(run_dir, accept_edited=accept_edited, to_fit=True)
         if (run_dir / POSTERIOR).exists() and not force:
             raise ConfigError("--force", False, f"{run_dir} already holds inference results "
                                                 f"({POSTERIOR}); pass --force to replace them")
@@ -214,7 +214,7 @@ def data_fit_setup(source, *, scenario=None, model=None, overrides=()):
         scen = scenario_from_dict(apply_overrides(raw, overrides))
         options = scen.inference
     if source.is_dir():
-        table = read_run(source)[1]
+        table = read_run(source, to_fit=True)[1]
     else:
         table = read_data_file(source, wavelength_m=None if raw is None else
                                scen.detector.wavelength_m)

@@ -282,7 +282,7 @@ def _refuse_or_warn(message: str, accept_edited: bool) -> None:
     warnings.warn(message + "; used as it is (--accept-edited)", IisimWarning, stacklevel=3)
 
 
-def read_run(run_dir, *, accept_edited: bool = False):
+def read_run(run_dir, *, accept_edited: bool = False, to_fit: bool = False):
     """(scenario, observations table) of a run directory, checked against its run.json.
 
     With a ``run.json`` written by ``simulate``: the observation table (ECSV or FITS,
@@ -290,8 +290,8 @@ def read_run(run_dir, *, accept_edited: bool = False):
     records and the scenario's simulated part (all but :data:`FREE_TO_CHANGE`) must equal
     the one recorded; otherwise DataError says what changed, or, with ``accept_edited``,
     a warning does. A directory without run.json (observations from elsewhere) is read
-    as it is. Before the table is read, fitting its rows must fit in memory
-    (:func:`iisim.budget.check_infer_memory`, from the manifest's row count).
+    as it is. With ``to_fit``, fitting the table's rows must fit in memory, checked before
+    it is read (:func:`iisim.budget.check_infer_memory`, from the manifest's row count).
     """
     from iisim.budget import check_infer_memory
     from iisim.io.observations import find_observations, read_observations
@@ -318,7 +318,7 @@ def read_run(run_dir, *, accept_edited: bool = False):
                 _refuse_or_warn(f"{run_dir}: {diff}; a truncated or edited table gives "
                                 "wrong results", accept_edited)
             rows = content["manifest"]["files"].get(observations.name, {}).get("rows")
-            if rows is not None:
+            if rows is not None and to_fit:
                 check_infer_memory(int(rows), fmt=observations.suffix.lstrip("."))
     scenario = load_scenario(run_dir / SCENARIO)
     table = read_observations(observations)

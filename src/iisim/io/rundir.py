@@ -1,8 +1,10 @@
 """Run directories: written all-or-nothing, replaced only when they are iisim's own, and
 checked before their data are fitted.
 
-A run directory holds ``observations.ecsv``, ``scenario.toml`` and ``run.json`` (written by
-``simulate``), figures, and the inference outputs added by ``infer``. ``run.json`` is the
+A run directory holds the observations (``observations.ecsv``, or above 100,000 rows the
+FITS binary table ``observations-table.fits``: :mod:`iisim.io.observations`),
+``scenario.toml`` and ``run.json`` (written by ``simulate``), figures, and the inference
+outputs added by ``infer``. ``run.json`` is the
 directory's marker: besides the run summary it records the file manifest
 (:mod:`iisim.io.manifest`: size, SHA-256 and row count of every file) and the simulated
 scenario with its hash (:func:`scenario_record`).
@@ -16,7 +18,7 @@ scenario with its hash (:func:`scenario_record`).
 - *never replaced unless it is iisim's own*: an existing directory is replaced only with
   ``force``, only when its marker is one iisim wrote and only when it holds nothing the
   manifest does not list (:func:`check_replaceable` names the foreign files);
-- *never fitted when changed*: :func:`read_run` refuses an ``observations.ecsv`` whose
+- *never fitted when changed*: :func:`read_run` refuses an observation table whose
   checksum differs from the manifest and a scenario whose simulated part differs from the
   one recorded at simulation (the ``[inference]`` section may change), unless the caller
   accepts edited data.
@@ -46,6 +48,8 @@ from iisim.interrupts import deferred_signals
 from iisim.io import manifest
 from iisim.io.lock import PARTIAL_TAG, locked, remove_stale_partials
 
+#: The observation table's name in a small run (:data:`iisim.io.observations.FILE_NAMES`
+#: has both).
 OBSERVATIONS = "observations.ecsv"
 SCENARIO = "scenario.toml"
 RUN = "run.json"
@@ -216,10 +220,11 @@ def provenance() -> dict:
 
 
 def write_json(path, data) -> None:
-    Path(path).write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    Path(path).write_text(json.dumps(data, indent=2, default=json_default) + "\n")
 
 
-def _json_default(value):
+def json_default(value):
+    """JSON form of numpy scalars and arrays (``json.dumps(..., default=json_default)``)."""
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
@@ -230,7 +235,7 @@ def _json_default(value):
 def simulated_part(scenario) -> dict:
     """The scenario's fields that the simulated data depend on (all but
     :data:`FREE_TO_CHANGE`), JSON-ready."""
-    raw = json.loads(json.dumps(scenario.to_dict(), default=_json_default))
+    raw = json.loads(json.dumps(scenario.to_dict(), default=json_default))
     return {k: v for k, v in raw.items() if k not in FREE_TO_CHANGE}
 
 
@@ -277,39 +282,46 @@ def _refuse_or_warn(message: str, accept_edited: bool) -> None:
     warnings.warn(message + "; used as it is (--accept-edited)", IisimWarning, stacklevel=3)
 
 
-def read_run(run_dir, *, accept_edited: bool = False):
+def read_run(run_dir, *, accept_edited: bool = False, to_fit: bool = False):
     """(scenario, observations table) of a run directory, checked against its run.json.
 
-    With a ``run.json`` written by ``simulate``: ``observations.ecsv`` must have the
-    checksum its manifest records and the scenario's simulated part (all but
-    :data:`FREE_TO_CHANGE`) must equal the one recorded; otherwise DataError says what
-    changed, or, with ``accept_edited``, a warning does. A directory without run.json
-    (observations from elsewhere) is read as it is.
+    With a ``run.json`` written by ``simulate``: the observation table (ECSV or FITS,
+    :func:`iisim.io.observations.find_observations`) must have the checksum its manifest
+    records and the scenario's simulated part (all but :data:`FREE_TO_CHANGE`) must equal
+    the one recorded; otherwise DataError says what changed, or, with ``accept_edited``,
+    a warning does. A directory without run.json (observations from elsewhere) is read
+    as it is. With ``to_fit``, fitting the table's rows must fit in memory, checked before
+    it is read (:func:`iisim.budget.check_infer_memory`, from the manifest's row count).
     """
-    from iisim.io.observations import read_observations
+    from iisim.budget import check_infer_memory
+    from iisim.io.observations import find_observations, read_observations
     from iisim.scenario.load import load_scenario
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise DataError(f"{run_dir}: not a directory; give a run directory written by "
                         "'iisim simulate'")
-    for name in (OBSERVATIONS, SCENARIO):
-        if not (run_dir / name).is_file():
-            raise DataError(f"{run_dir}: missing {name}; give a run directory written by "
-                            "'iisim simulate'")
+    observations = find_observations(run_dir)
+    if not (run_dir / SCENARIO).is_file():
+        raise DataError(f"{run_dir}: missing {SCENARIO}; give a run directory written by "
+                        "'iisim simulate'")
     content = None
     if (run_dir / RUN).exists():
         content, why = manifest.read_marker(run_dir, RUN)
         if content is None:
-            warnings.warn(f"{run_dir}: {why}, so iisim cannot check that {OBSERVATIONS} and "
-                          f"{SCENARIO} are what simulate wrote", IisimWarning, stacklevel=2)
+            warnings.warn(f"{run_dir}: {why}, so iisim cannot check that {observations.name} "
+                          f"and {SCENARIO} are what simulate wrote", IisimWarning,
+                          stacklevel=2)
         else:
-            diff = manifest.changed(run_dir, content, OBSERVATIONS)
+            diff = manifest.changed(run_dir, content, observations.name)
             if diff:
                 _refuse_or_warn(f"{run_dir}: {diff}; a truncated or edited table gives "
                                 "wrong results", accept_edited)
+            rows = content["manifest"]["files"].get(observations.name, {}).get("rows")
+            if rows is not None and to_fit:
+                check_infer_memory(int(rows), fmt=observations.suffix.lstrip("."))
     scenario = load_scenario(run_dir / SCENARIO)
-    table = read_observations(run_dir / OBSERVATIONS)
+    table = read_observations(observations)
     if content is not None and "scenario_sha256" in content \
             and content["scenario_sha256"] != scenario_hash(scenario):
         changes = scenario_changes(content.get("simulated_scenario", {}), scenario)

@@ -112,3 +112,25 @@ def test_background_factor_by_photon_counting():
     ratio = snr(1.0, 0.5) / snr(0.0, 0.0)
     assert ratio == pytest.approx(bg.background_snr_factor(1.0, 0.5), rel=0.12)
     assert bg.background_snr_factor(0.3) == pytest.approx(1 / 1.3)
+
+
+def test_moonlight_colour_is_sunlight_times_rayleigh_and_aerosol_laws():
+    # Each K&S part, as a photon radiance at 545 nm, carried to lambda by the photon
+    # spectrum of a 5772 K blackbody (lambda^-4 / (exp(hc / lambda k T) - 1)) times
+    # lambda^-4 (Rayleigh) or lambda^-1.38 (aerosols, Patat et al. 2011).
+    from scipy.constants import c, h, k
+
+    lam = np.array([380e-9, 420e-9, 545e-9, 700e-9])
+    b_r, b_m = bg.moon_sky_nanolambert(20.0, 45.0, 30.0, 40.0, parts=True)
+
+    def sun(x):
+        return x**-4 / np.expm1(h * c / (x * k * 5772.0))
+
+    def at_545(part):
+        return bg.surface_brightness_to_radiance(bg.mag_from_nanolambert(part), "V")
+
+    want = sum(at_545(part) * sun(lam) / sun(545e-9) * (lam / 545e-9) ** -alpha
+               for part, alpha in ((b_r, 4.0), (b_m, 1.38)))
+    got = bg.moonlight_radiance(lam, 20.0, 45.0, 30.0, 40.0)
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    assert b_r > 0.2 * b_m and b_m > 0.2 * b_r    # both parts matter at this geometry

@@ -73,3 +73,25 @@ def test_forecast_matches_fisher_of_simulated_table():
         assert out["parameters"][name]["cr_std"] == pytest.approx(value, rel=1e-6)
         assert out["parameters"][name]["percent"] == pytest.approx(
             100 * value / abs(model.truths()[name]), rel=1e-6)
+
+
+def test_normal_prior_adds_its_precision_to_the_fisher_matrix():
+    # m = a t, sigma 0.1 on 20 points: F = sum t^2 / sigma^2; with a normal prior of std s
+    # the covariance is 1 / (F + 1 / s^2); a nuisance-free, scale-free case
+    t = np.linspace(0.1, 2.0, 20)
+
+    class Line:
+        names = ("a",)
+
+        def __call__(self, theta):
+            return np.atleast_2d(theta)[:, :1] * t
+
+        def scales(self):
+            return np.ones(1)
+
+    sigma, s = np.full(t.size, 0.1), 0.02
+    f = np.sum(t**2) / 0.1**2
+    cov = fisher.covariance(Line(), sigma, np.array([1.5]), prior_precision=[1 / s**2])
+    assert cov[0, 0] == pytest.approx(1 / (f + 1 / s**2), rel=1e-8)
+    assert fisher.covariance(Line(), sigma, np.array([1.5]))[0, 0] == pytest.approx(1 / f,
+                                                                                   rel=1e-8)

@@ -155,7 +155,8 @@ def test_norm_cannot_be_free_when_marginalised(case):
 @pytest.mark.parametrize("name", lk.LIKELIHOODS)
 def test_redundant_baselines_are_compressed_exactly(name):
     """Panels on one dish repeat baseline lengths: the likelihood evaluates each distinct
-    (t, |uv|) once and still equals the sum over all rows."""
+    (t, |uv|, group) once and still equals the sum over all rows, written out per group
+    of the normalisation (nights, pairs)."""
     from iisim.simulate import simulate
 
     scenario = load_scenario("polaris-mace", ["campaign.nights=2"])
@@ -163,15 +164,44 @@ def test_redundant_baselines_are_compressed_exactly(name):
     model = ForwardModel.from_scenario(scenario, np.asarray(table["mjd"]),
                                        np.asarray(table["uv_dist"]))
     data, sigma = np.asarray(table["vis2"]), np.asarray(table["sigma"])
-    like = lk.make_likelihood(name, model, data, sigma)
-    assert like._eval.ndata == model.ndata // 3        # 6 pairs, 2 distinct lengths
+    like = lk.make_likelihood(name, model, data, sigma, table)
+    # 6 pairs, 2 distinct lengths; one scale per pair leaves nothing to share
+    assert like._eval.ndata == (model.ndata if name == "marginalised-per-pair"
+                                else model.ndata // 3)
     thetas = model.truth_vector() + np.random.default_rng(3).normal(0, 0.5, (5, 3))
     mu = model(thetas)
+    const = -0.5 * np.sum(np.log(2 * np.pi * sigma**2))
     if name == "gaussian":
-        want = np.sum(-0.5 * ((data - mu) / sigma) ** 2
-                      - 0.5 * np.log(2 * np.pi * sigma**2), axis=1)
+        want = const - 0.5 * np.sum(((data - mu) / sigma) ** 2, axis=1)
     else:
-        g, w = mu @ (data / sigma**2), (mu**2) @ (1 / sigma**2)
-        want = (0.5 * (g**2 / w - np.log(w)) - 0.5 * np.sum(np.log(2 * np.pi * sigma**2))
-                - 0.5 * np.sum(data**2 / sigma**2) + 0.5 * np.log(2 * np.pi))
+        labels = {"marginalised-normalisation": np.zeros(len(table)),
+                  "marginalised-per-night": np.asarray(table["night"]),
+                  "marginalised-per-pair": np.asarray(table["baseline"])}[name]
+        groups = np.unique(labels)
+        assert len(groups) == {"marginalised-normalisation": 1, "marginalised-per-night": 2,
+                               "marginalised-per-pair": 6}[name]
+        want = const - 0.5 * np.sum(data**2 / sigma**2) + 0.5 * len(groups) * np.log(2 * np.pi)
+        for group in groups:
+            on = labels == group
+            g = mu[:, on] @ (data[on] / sigma[on] ** 2)
+            w = mu[:, on] ** 2 @ (1 / sigma[on] ** 2)
+            want = want + 0.5 * (g**2 / w - np.log(w))
     np.testing.assert_allclose(like.loglike_batch(thetas), want, rtol=1e-12)
+
+
+def test_compression_merges_only_baselines_equal_to_a_nanometre(case):
+    """Lengths 1e-12 m apart share a model value; 1e-6 m apart (a real difference) do not."""
+    scenario, _, _, _, _ = case
+    t = np.repeat(60980.6 + np.arange(40) * 0.01, 3)
+    b = np.tile([10.0, 10.0 + 1e-12, 10.0 + 1e-6], 40)
+    model = ForwardModel.from_scenario(scenario, t, b, free=("R",))
+    sigma = np.full(t.size, 1e-3)
+    mu = model(model.truth_vector()[None, :])[0]
+    data = mu + sigma * np.random.default_rng(2).standard_normal(t.size)
+    like = lk.GaussianLikelihood(model, data, sigma)
+    assert like._eval.ndata == 80
+    theta = model.truth_vector() * 1.001
+    mu = model(theta[None, :])[0]
+    want = -0.5 * np.sum(((data - mu) / sigma) ** 2 + np.log(2 * np.pi * sigma**2))
+    # the merged pairs are evaluated at their mean length: 5e-13 m from each
+    assert like.loglike(theta) == pytest.approx(want, rel=1e-10)

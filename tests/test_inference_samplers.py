@@ -170,3 +170,83 @@ def test_auto_keeps_importance_when_it_checks_out_and_falls_back_otherwise(monke
     monkeypatch.setattr(importance.ImportanceSampler, "attempt", lambda *a, **k: bad)
     assert sampler.run(toy, prior, rng=np.random.default_rng(0)) == "nested result"
     assert calls == ["auto: fell back to nested sampling because ESS/N = 0.30 < 0.5"]
+
+
+def _line_fit(a_true, bound=1.0):
+    """laplace_fit of d = a_true t (no noise, sigma 0.1, 50 points) under a uniform prior
+    [0, bound] on a; sigma(a) = 0.1 / sqrt(sum t^2)."""
+    from iisim.inference.samplers.importance import laplace_fit
+
+    t = np.linspace(0.0, 1.0, 50)
+
+    class Model:
+        names, ndim = ("a",), 1
+
+        def __call__(self, theta):
+            return np.atleast_2d(theta)[:, :1] * t
+
+        def scales(self):
+            return np.ones(1)
+
+    class Line:
+        name, nuisance, scale_groups, model = "gaussian", (), None, Model()
+        data, sigma = a_true * t, np.full(t.size, 0.1)
+        inv_sigma = 1 / sigma
+
+    return laplace_fit(Line(), JointPrior(["a"], [Uniform(0.0, bound)]), n_starts=1), \
+        0.1 / np.sqrt(np.sum(t * t))
+
+
+def test_laplace_fit_flags_an_optimum_within_a_thousandth_of_a_sigma_of_the_bound():
+    # Inside the prior, so least squares reports no active bound; 1e-4 sigma from it is
+    # still "on the boundary" for a Laplace proposal (within 1e-3 sigma), 1e-2 sigma not.
+    std = _line_fit(0.5)[1]
+    near, _ = _line_fit(1.0 - 1e-4 * std)
+    assert 0 < 1.0 - near.theta[0] < 1e-3 * std
+    assert near.at_bound == ["a"] and near.success
+    far, _ = _line_fit(1.0 - 1e-2 * std)
+    assert far.at_bound == [] and far.theta[0] == pytest.approx(1.0 - 1e-2 * std, abs=1e-9)
+
+
+def test_importance_error_and_ess_are_the_delta_method_of_the_weights():
+    # Z^ = mean(w): var(ln Z^) = var(w) / (N mean(w)^2) = 1/ESS - 1/N, ESS = (sum w)^2 / sum w^2
+    toy, prior = Toy(), JointPrior(["a", "b"], BOX)
+    run = importance_sample(toy.batch, prior.logpdf, MEAN + 0.1, COV * 0.5, n=4000,
+                            rng=np.random.default_rng(10))
+    w = np.exp(run.log_weights - run.log_weights.max())
+    assert run.logz_err == pytest.approx(np.sqrt(np.var(w) / (w.size * np.mean(w) ** 2)),
+                                         rel=1e-9)
+    assert run.ess == pytest.approx(w.sum() ** 2 / np.sum(w**2), rel=1e-12)
+    assert run.logz == pytest.approx(np.log(np.mean(np.exp(run.log_weights))), rel=1e-12)
+    assert 0.2 < run.ess / run.n < 0.95        # uneven weights, so the error is not 0
+
+
+def test_proposal_is_a_student_t_with_eight_degrees_of_freedom():
+    # std of a t_nu draw is sqrt(nu / (nu - 2)) times its scale: 1.155 for nu = 8
+    # (kurtosis 4.5: the sample std of 8000 draws is good to ~1.5 %)
+    toy, prior = Toy(), JointPrior(["a", "b"], BOX)
+    run = importance_sample(toy.batch, prior.logpdf, MEAN, COV, n=8000,
+                            rng=np.random.default_rng(11))
+    ratio = run.samples.std(axis=0) / np.sqrt(np.diag(COV))
+    np.testing.assert_allclose(ratio, np.sqrt(8 / 6), rtol=0.05)
+
+
+def _gpd_tail_weights(k, n, m):
+    """log weights: n - m equal weights 1, then m exceedances at the exact quantiles of a
+    generalised Pareto distribution of shape k (scale 1)."""
+    q = (np.arange(m) + 0.5) / m
+    x = ((1 - q) ** -k - 1) / k
+    return np.log(np.concatenate([np.ones(n - m), 1.0 + 1e-9 + x]))
+
+
+def test_pareto_k_fits_the_largest_min_n_over_5_and_3_sqrt_n_weights():
+    # Vehtari et al. (2024): the tail is the M = min(N/5, 3 sqrt(N)) largest weights.
+    # N = 10000: M = 300; below them every weight is equal, so a fit of a longer tail
+    # would see exceedances of 0 and a shape far from the GPD's 0.8.
+    n = 10_000
+    m = int(min(n / 5, 3 * np.sqrt(n)))
+    assert m == 300
+    assert pareto_k(_gpd_tail_weights(0.8, n, m)) == pytest.approx(0.8, abs=0.1)
+    # N = 100: M = N/5 = 20, not 3 sqrt(N) = 30 (the estimate is shrunk towards 0.5 by
+    # its weak prior: (20 k + 10 x 0.5) / 30 = 0.7)
+    assert pareto_k(_gpd_tail_weights(0.8, 100, 20)) == pytest.approx(0.7, abs=0.05)

@@ -198,6 +198,61 @@ def test_extinction_grows_sigma_towards_the_horizon():
     assert alt.min() < 30 < 60 < alt.max()
 
 
+def test_site_extinction_in_v_is_the_model_at_v():
+    # The moonlight model takes k in V (545 nm): at Mauna Kea's height the default model
+    # is within 0.02 mag of Buton et al. 2013's measured 0.1063 at 550 nm (in B, 438 nm,
+    # it is twice that)
+    from iisim.physics.atmosphere import extinction_coefficient_mag
+    from iisim.scenario.site import Site
+
+    site = Site(latitude_deg=19.82, longitude_deg=-155.47, height_m=4160.0)
+    assert site.extinction_k_v == pytest.approx(0.1063, abs=0.02)
+    assert site.extinction_k_v == pytest.approx(extinction_coefficient_mag(545e-9, 4160.0),
+                                                rel=1e-12)
+    assert Site(latitude_deg=0.0, longitude_deg=0.0, extinction_k_v_mag=0.3).extinction_k_v \
+        == 0.3
+
+
+def test_budget_rates_twilight_and_relative_change_follow_their_definitions():
+    # An evening that starts with the Sun up, on a star whose |V|^2 crosses 0.05
+    raw = _magic_raw()
+    raw["star"].update(ra="03h00m00s", dec="+20d00m00s", angular_diameter_mas=1.0)
+    raw["campaign"].update(start_utc="2025-01-10T18:00:00", hours_per_night=4.0,
+                           averaging_min=10.0)
+    s = scenario_from_dict(raw)
+    table = simulate(s)
+    b = table.meta["snr_budget"]
+    lam, dlam = 425e-9, 26e-9
+    # Detected star rate above the atmosphere: both polarisations reach an unpolarised
+    # detector, 2 Phi (c dlambda / lambda^2) A eta n
+    rate = 2 * s.star.photon_flux_density(lam) * c * dlam / lam**2 * 236.0 * 0.295 * 0.304
+    assert b["star"]["detected_rate_hz_per_detector"] == {"M1": pytest.approx(rate, rel=1e-12),
+                                                          "M2": pytest.approx(rate, rel=1e-12)}
+    # The sky rate in the same detector: beta = R_sky / (R_star T) (docs/physics.md
+    # section 10), so R_sky = beta T R_star at every time
+    sky = _col(table, "beta") * _col(table, "extinction") * rate
+    got = b["factors"]["background"]["sky_rate_hz_per_detector"]["M1"]
+    assert got == pytest.approx({"min": sky.min(), "median": np.median(sky), "max": sky.max()},
+                                rel=1e-9)
+    # Twilight points: the Sun above -18 deg (some are between -18 and -12 deg)
+    sun = _col(table, "sun_altitude")
+    assert np.any((sun > -18) & (sun < -12)) and np.any(sun < -18)
+    assert b["factors"]["background"]["twilight_points"] == np.sum(sun > -18.0)
+    # The finite-aperture change in percent only where the point |V|^2 >= 0.05
+    from iisim.physics import uniform_disk_vis2
+
+    point = uniform_disk_vis2(_col(table, "uv_dist"), lam,
+                              _col(table, "theta_mas") * np.pi / 180 / 3.6e6)
+    resolved = point >= 0.05
+    assert resolved.any() and (~resolved).any()
+    pct = 100 * (_col(table, "vis2_model") - point)[resolved] / point[resolved]
+    assert b["apertures"]["vis2_change_percent"] == pytest.approx(
+        {"min": pct.min(), "median": np.median(pct), "max": pct.max()}, rel=1e-9)
+    delta = _col(table, "vis2_model") - point
+    assert b["apertures"]["vis2_change"] == pytest.approx(
+        {"min": delta.min(), "median": np.median(delta), "max": delta.max()}, rel=1e-9)
+
+
 # ----------------------------------------------------------------------------- apertures
 
 @pytest.mark.parametrize("preset, shape, size, tol", [
@@ -261,6 +316,31 @@ def test_smeared_data_fitted_with_the_smeared_model_is_unbiased(preset, shape, s
     # MACE's 1.5 m panels give +0.50 % (1.6 sigma); the issue's +0.48 % (1.5 sigma) is
     # close to that (docs/physics.md section 11).
     assert 0.4 < bias < 0.55
+
+
+def test_mirrors_of_three_sizes_average_over_each_pairs_two_apertures():
+    # s^2 of a pair is D_i^2/16 + D_j^2/16; the model against the quadrature over the
+    # pair's own two mirrors (2, 3 and 4 m)
+    from iisim.forward.model import aperture_variance_m2
+
+    raw = _raw()
+    sizes = (2.0, 3.0, 4.0)
+    for tel, d in zip(raw["apertures"]["telescope"], sizes):
+        tel["diameter_m"] = d
+    raw["campaign"]["nights"] = 1
+    s = scenario_from_dict({**raw, "simulation": {**raw["simulation"], "apertures": "finite"}})
+    np.testing.assert_allclose(aperture_variance_m2(s.apertures, [0, 0, 1], [1, 2, 2]),
+                               [(4 + 9) / 16, (4 + 16) / 16, (9 + 16) / 16], rtol=1e-15)
+    pts = campaign_points(s)
+    pairs = pts.pairs[pts.flat_pair]
+    model = ForwardModel.star_vis2(s, pts.flat_mjd, pts.flat_uv_m, aperture_pairs=pairs)
+    uvw, theta = pts.flat_uvw, s.star.angular_diameter_rad(pts.flat_mjd)
+    for i, j in pts.pairs:
+        on = (pairs[:, 0] == i) & (pairs[:, 1] == j)
+        exact = quadrature_vis2(uvw[on, 0], uvw[on, 1], s.detector.wavelength_m, theta[on],
+                                Aperture("circle", sizes[i]), Aperture("circle", sizes[j]),
+                                order=6)
+        assert np.max(np.abs(model[on] - exact)) < 6e-5
 
 
 def test_likelihood_compression_keeps_aperture_pairs_apart():

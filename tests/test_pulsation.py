@@ -65,3 +65,13 @@ def test_mismatched_lengths_raise():
 def test_nonpositive_period_raises():
     with pytest.raises(ValueError, match="period_d"):
         radius(T, 87.02, [0.5], [0.3], period_d=0.0)
+
+
+def test_three_harmonics_against_the_written_out_series():
+    # R(t) = R + sum_k [S_k sin(2 pi k (t - t0) / P) + C_k cos(2 pi k (t - t0) / P)]
+    sin_amps, cos_amps = [0.5, 0.2, -0.07], [0.3, -0.1, 0.04]
+    phase = 2 * np.pi * (T - T0) / P
+    want = 87.02 + sum(s * np.sin(k * phase) + c * np.cos(k * phase)
+                       for k, (s, c) in enumerate(zip(sin_amps, cos_amps), start=1))
+    got = radius(T, 87.02, sin_amps, cos_amps, period_d=P, t0_mjd=T0)
+    np.testing.assert_allclose(got, want, rtol=1e-13)

@@ -569,6 +569,71 @@ PROBES = [
     P("plan-expected-hours", F_PLAN, "row.update(hours=camp.hours * camp.exposure_s / camp.averaging_s,",
       "row.update(hours=camp.hours,", PLAN),
     P("plan-sigma-theta", F_PLAN, "sigma_theta_mas=frac * theta_mas,", "sigma_theta_mas=frac,", PLAN),
+
+    # ---------------------------------------------------------------- more decisions
+    P("default-draws", IMP, "return int(np.clip(1000 * (ndim + 1), 2000, 8000))",
+      "return int(np.clip(500 * (ndim + 1), 2000, 8000))", SAMPLERS),
+    P("invalid-diameter", F_LIK, "out[rows] = np.where(positive & np.isfinite(ll), ll, -np.inf)",
+      "out[rows] = np.where(np.isfinite(ll), ll, -np.inf)", LIK),
+    P("valid-period", F_MODEL, "ok &= np.broadcast_to(p[\"P\"], (len(theta), 1))[:, 0] > 0",
+      "ok &= np.broadcast_to(p[\"P\"], (len(theta), 1))[:, 0] > -1", LIK),
+    P("forecast-percent", "src/iisim/inference/forecast.py",
+      "\"percent\": 100.0 * cr[n] / abs(value) if value != 0 else None",
+      "\"percent\": 10.0 * cr[n] / abs(value) if value != 0 else None", FISHER + PLAN),
+    P("simulate-noise", "src/iisim/simulate.py",
+      "measured = model + sigma * rng.standard_normal(model.shape)",
+      "measured = model + 0.9 * sigma * rng.standard_normal(model.shape)",
+      ("tests/test_simulate.py",)),
+    P("simulate-v-column", "src/iisim/simulate.py", "table[\"v\"] = uvw[:, 1] * u.m",
+      "table[\"v\"] = uvw[:, 2] * u.m", ("tests/test_simulate.py", "tests/test_plots_simulation.py")),
+    P("simulate-hour-angle", "src/iisim/simulate.py",
+      "ha_hours = (np.degrees(points.hour_angle) / 15.0 + 12.0) % 24.0 - 12.0",
+      "ha_hours = (np.degrees(points.hour_angle) / 15.0 + 12.0) % 24.0", ("tests/test_simulate.py",)),
+    P("load-ra-hours", "src/iisim/scenario/load.py",
+      "return (_angle(sec, \"ra\", \"hourangle\", 0.0, 360.0),",
+      "return (_angle(sec, \"ra\", \"deg\", 0.0, 360.0),", SCEN),
+    P("load-t0-start", "src/iisim/scenario/load.py",
+      "given[\"t0_mjd\"] = campaign.windows_mjd[0][0]",
+      "given[\"t0_mjd\"] = campaign.windows_mjd[0][1]", SCEN),
+    P("catalogue-window-key", "src/iisim/scenario/catalogued.py",
+      "if instrument.electronic_bandwidth_mhz is not None and \\",
+      "if instrument.electronic_bandwidth_mhz is None and \\", ("tests/test_catalogue_scenario.py",)),
+    P("catalogue-star-diameter-wavelength", "src/iisim/scenario/catalogued.py",
+      "theta_mas, _, _ = star.uniform_disk_diameter(wavelength_nm)",
+      "theta_mas, _, _ = star.uniform_disk_diameter(None)", ("tests/test_catalogue_scenario.py",)
+      + PLAN),
+    P("facility-position-angle", "src/iisim/catalogs/facilities.py",
+      "np.degrees(np.arctan2(d[:, 0], d[:, 1]))", "np.degrees(np.arctan2(d[:, 1], d[:, 0]))",
+      ("tests/test_facilities.py",)),
+    P("facility-ground-length", "src/iisim/catalogs/facilities.py",
+      "table[\"ground_length_m\"] = np.hypot(d[:, 0], d[:, 1])",
+      "table[\"ground_length_m\"] = np.linalg.norm(d, axis=1)", ("tests/test_facilities.py",)),
+    P("designation-case", "src/iisim/catalogs/designations.py",
+      "text = _strip_accents(text).lower().replace(\"^\", \"\")",
+      "text = _strip_accents(text).replace(\"^\", \"\")", STARS),
+    P("designation-superscript", "src/iisim/catalogs/designations.py",
+      "idx = str(bayer_index) if bayer_index else \"\"", "idx = \"\"", STARS),
+    P("night-index-gap", F_MEAS, "(np.diff(mjd[order]) > gap_days).astype(int)",
+      "(np.diff(mjd[order]) > 2 * gap_days).astype(int)", OIFITS),
+    P("moon-per-point-noon", "src/iisim/geometry/moon.py",
+      "day = np.floor(flat - 0.5 + float(longitude_deg) / 360.0)",
+      "day = np.floor(flat + float(longitude_deg) / 360.0)", ("tests/test_moon_geometry.py",)
+      + BUDGET),
+    P("proper-motion-far", "src/iisim/geometry/proper_motion.py", "_FAR_PC = 1e6",
+      "_FAR_PC = 1.0", ("tests/test_moon_geometry.py", "tests/test_measurement_model.py"),
+      equivalent="with zero radial velocity the star moves on the same straight line "
+                 "whatever its distance: the positions differ by 1e-13 deg between 1 pc and "
+                 "1 Mpc (Polaris and Barnard's star over 25 yr)"),
+    P("star-model-distance-mas", F_STAR,
+      "return self.distance_ls if self.distance_ls is not None else 2.0 * MAS_PER_RAD",
+      "return self.distance_ls if self.distance_ls is not None else MAS_PER_RAD",
+      SCEN + ("tests/test_inference_models.py",)),
+    P("star-frac-amplitudes", F_STAR, "\"frac\": lambda: self.mean_diameter_rad}[unit]()",
+      "\"frac\": lambda: 1.0 / MAS_PER_RAD}[unit]()", SCEN),
+    P("detector-polarisations", F_DET, "return int(self.polarisation_factors.flux_factor)",
+      "return 1", POL + ("tests/test_oifits.py",)),
+    P("scenario-paper-literal-limb", F_SCEN, "            if self.star.limb_darkening != 0:",
+      "            if self.star.limb_darkening > 1:", SCEN),
 ]
 
 
@@ -654,7 +719,7 @@ def _env(copy: Path) -> dict:
     return env
 
 
-_FAILED = re.compile(r"^(FAILED|ERROR) (\S+)", re.M)
+_FAILED = re.compile(r"^(FAILED|ERROR) (.+?)(?: - .*)?$", re.M)
 
 
 def run_tests(copy: Path, tests, timeout: float):

@@ -250,3 +250,10 @@ def test_pareto_k_fits_the_largest_min_n_over_5_and_3_sqrt_n_weights():
     # N = 100: M = N/5 = 20, not 3 sqrt(N) = 30 (the estimate is shrunk towards 0.5 by
     # its weak prior: (20 k + 10 x 0.5) / 30 = 0.7)
     assert pareto_k(_gpd_tail_weights(0.8, 100, 20)) == pytest.approx(0.7, abs=0.05)
+
+
+@pytest.mark.parametrize("ndim, draws", [(1, 2000), (2, 3000), (3, 4000), (7, 8000), (12, 8000)])
+def test_default_draws_are_1000_per_dimension_plus_one_within_2000_to_8000(ndim, draws):
+    from iisim.inference.samplers.importance import default_draws
+
+    assert default_draws(ndim) == draws

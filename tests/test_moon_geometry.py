@@ -41,7 +41,11 @@ def test_separation_from_the_moon_itself_and_altitudes():
     assert m.altitude_deg[0] == pytest.approx(m.target_altitude_deg[0], abs=1 / 60)
 
 
-def test_per_point_moon_against_astropy_altaz():
+@pytest.mark.parametrize("t", [
+    np.sort(np.random.default_rng(3).uniform(60980.0, 60983.0, 40)),
+    60981.06 + np.arange(12) * 0.02,      # one morning only: 01:26-06:43 UTC, after local
+], ids=["three-days", "after-midnight"])  # midnight (the night of the date before)
+def test_per_point_moon_against_astropy_altaz(t):
     # Independent reference: astropy's own topocentric AltAz frame (no refraction) at
     # every time, the separation in that frame and the phase angle from the Sun-Moon
     # elongation and distances (Meeus eq. 48.3).
@@ -50,7 +54,6 @@ def test_per_point_moon_against_astropy_altaz():
 
     from iisim.geometry.sky import offline_iers
 
-    t = np.sort(np.random.default_rng(3).uniform(60980.0, 60983.0, 40))
     got = moon_circumstances(t, 37.95, 89.26, *LA_PALMA)
     loc = EarthLocation.from_geodetic(LA_PALMA[1] * u.deg, LA_PALMA[0] * u.deg,
                                       LA_PALMA[2] * u.m)

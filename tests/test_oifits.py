@@ -639,3 +639,5 @@ def test_nights_run_from_local_noon_to_local_noon():
 def test_nights_without_a_site_split_at_long_pauses():
     mjd = np.array([5.0, 5.1, 5.2, 6.0, 6.1, 8.4, 5.15])
     assert list(night_index(mjd)) == [0, 0, 0, 1, 1, 2, 0]
+    # a pause longer than 6 h (0.25 d) starts a new night, a shorter one does not
+    assert list(night_index(np.array([5.0, 5.26, 5.30, 5.54]))) == [0, 1, 1, 1]

@@ -68,3 +68,13 @@ def test_bad_mode_and_degree():
         polarisation_factors("two")
     with pytest.raises(ValueError, match="degree_of_polarisation"):
         bunching_contrast(1.5)
+
+
+def test_detector_counts_the_polarisations_reaching_each_detector():
+    # photons per detector (the flux spectrum's count): both polarisations without a
+    # polariser, one behind a polariser or on each arm of a polarising beam splitter
+    from iisim.scenario.detector import Detector
+
+    got = {mode: Detector(wavelength_nm=570.0, bandwidth_nm=1.0, time_resolution_ns=1.0,
+                          polarisation=mode).polarisations for mode in POLARISATION_MODES}
+    assert got == {"unpolarised": 2, "polariser": 1, "beam-splitter": 1}

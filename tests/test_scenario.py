@@ -69,6 +69,14 @@ def test_t0_defaults_to_campaign_start():
     assert s.star.t0_mjd == s.campaign.windows_mjd[0][0]
 
 
+@pytest.mark.parametrize("text", ["02 31 49.09", "2:31:49.09", "02h31m49.09s"])
+def test_sexagesimal_right_ascension_is_in_hours(text):
+    # 2h 31m 49.09s = (2 + 31/60 + 49.09/3600) x 15 deg
+    s = load_scenario("polaris-mace", [f'star.ra="{text}"', 'star.dec="+89 15 50.8"'])
+    assert s.star.ra_deg == pytest.approx((2 + 31 / 60 + 49.09 / 3600) * 15, abs=1e-9)
+    assert s.star.dec_deg == pytest.approx(89 + 15 / 60 + 50.8 / 3600, abs=1e-9)
+
+
 def test_explicit_night_windows():
     raw = read_source("polaris-tactic")
     for key in ("start_utc", "nights", "hours_per_night"):

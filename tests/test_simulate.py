@@ -155,3 +155,33 @@ def test_star_position_against_astropy_altaz(tactic):
     assert np.allclose(aa.alt.deg, rows["altitude"], atol=0.01)
     daz = (aa.az.deg - np.asarray(rows["azimuth"]) + 180) % 360 - 180
     assert np.all(np.abs(daz) < 0.01)
+
+
+def test_uvw_columns_are_the_baseline_seen_from_the_star(tactic):
+    # |(u, v)| is the projected length, w the baseline's component towards the star
+    # (unit vector cos a sin A, cos a cos A, sin a in East, North, Up), and the three
+    # together keep the baseline's length
+    enu = load_scenario("polaris-tactic").apertures.positions_enu_m()
+    b = enu[np.asarray(tactic["ap_j"])] - enu[np.asarray(tactic["ap_i"])]
+    alt, az = (np.radians(np.asarray(tactic[c])) for c in ("altitude", "azimuth"))
+    s = np.column_stack([np.cos(alt) * np.sin(az), np.cos(alt) * np.cos(az), np.sin(alt)])
+    u, v, w = (np.asarray(tactic[c]) for c in ("u", "v", "w"))
+    np.testing.assert_allclose(np.hypot(u, v), np.asarray(tactic["uv_dist"]), rtol=1e-12)
+    np.testing.assert_allclose(w, np.sum(b * s, axis=1), atol=1e-9)
+    np.testing.assert_allclose(u**2 + v**2 + w**2, np.sum(b * b, axis=1), rtol=1e-12)
+
+
+def test_hour_angle_column_against_astropy_hadec(tactic):
+    from astropy.coordinates import EarthLocation, HADec, SkyCoord
+    from astropy.time import Time
+    import astropy.units as u
+
+    rows = tactic[::97]
+    site = EarthLocation.from_geodetic(72.72 * u.deg, 24.65 * u.deg, 1300 * u.m)
+    star = SkyCoord("02h31m49.09s", "+89d15m50.8s", frame="icrs")
+    hadec = star.transform_to(HADec(obstime=Time(rows["mjd"], format="mjd", scale="utc"),
+                                    location=site, pressure=0 * u.hPa))
+    want = hadec.ha.wrap_at(180 * u.deg).hour          # positive west, in [-12, 12)
+    got = np.asarray(rows["hour_angle"])
+    assert want.min() < 0 < want.max()
+    np.testing.assert_allclose(got, want, atol=1e-4)

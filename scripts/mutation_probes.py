@@ -17,9 +17,10 @@ two cores)::
                                                                # text contains a word
     .venv/bin/python scripts/mutation_probes.py --jobs 2 --json /tmp/probes.json
 
-The exit status is 0 when every probe was killed, 1 when some survived, 2 when a probe no
+The exit status is 0 when every probe was killed (or is marked ``equivalent``: a mutant
+that cannot change behaviour, with the reason), 1 when some survived, 2 when a probe no
 longer applies (its text is not found exactly once: the source changed, update the probe)
-or the unmodified copy fails its own tests.
+or the unmodified copy fails its own tests (the controls, run first).
 
 A probe names its text ``old`` exactly (it must occur once in the file) and its
 replacement ``new``; ``tests`` are the pytest arguments (files or node ids) that should
@@ -61,6 +62,7 @@ class Probe:
     new: str
     tests: tuple
     equivalent: str = ""     # why the mutant cannot change behaviour, when it cannot
+    context: str = ""        # a longer, unique text around ``old``, when ``old`` is not
 
     def apply(self, text: str) -> str:
         return text.replace(self.old, self.new, 1)
@@ -112,8 +114,8 @@ F_PLAN, F_PULS = "src/iisim/planning.py", "src/iisim/physics/pulsation.py"
 F_MEAS = "src/iisim/io/measured.py"
 
 
-def P(id, path, old, new, tests, equivalent=""):
-    return Probe(id, path, old, new, tuple(tests), equivalent)
+def P(id, path, old, new, tests, equivalent="", context=""):
+    return Probe(id, path, old, new, tuple(tests), equivalent, context)
 
 
 PROBES = [
@@ -230,7 +232,8 @@ PROBES = [
     P("pressure-exponent", F_ATM, "return (1.0 - 2.25577e-5 * h) ** 5.25588",
       "return (1.0 - 2.25577e-5 * h) ** 4.25588", ATM),
     P("dobson-unit", F_ATM, "DOBSON_UNIT_M2 = 2.687e20", "DOBSON_UNIT_M2 = 2.687e19", ATM),
-    P("aerosol-sign", F_ATM, "* lam_um ** (\n        -np.asarray(aerosol_alpha", None, ATM),
+    P("aerosol-sign", F_ATM, "-np.asarray(aerosol_alpha", "np.asarray(aerosol_alpha", ATM,
+      context="* lam_um ** (\n        -np.asarray(aerosol_alpha"),
     P("extinction-law", F_ATM, "return 10.0 ** (-0.4 * k * np.asarray(airmass_x",
       "return 10.0 ** (-0.4 * k * (np.asarray(airmass_x, dtype=float) - 1) + 0 * np.asarray(airmass_x",
       ATM + BUDGET),
@@ -310,8 +313,9 @@ PROBES = [
     P("dish-north", F_BASE, "north = -x * sin_az - y * sin_a * cos_az",
       "north = x * sin_az - y * sin_a * cos_az", BASE),
     P("dish-up", F_BASE, "up = y * cos_a", "up = y * sin_a", BASE),
-    P("telescope-baseline-direction", F_APS, "delta = pos[pairs[:, 1]] - pos[pairs[:, 0]]\n"
-      "        return np.broadcast_to", None, BASE),
+    P("telescope-baseline-direction", F_APS, "pos[pairs[:, 1]] - pos[pairs[:, 0]]",
+      "pos[pairs[:, 0]] - pos[pairs[:, 1]]", BASE,
+      context="delta = pos[pairs[:, 1]] - pos[pairs[:, 0]]\n        return np.broadcast_to"),
     P("points-hour-angle", F_PTS, "uvw = enu_to_uvw(enu, ha[:, None], dec[:, None], lat)",
       "uvw = enu_to_uvw(enu, -ha[:, None], dec[:, None], lat)", BASE + FWD),
     P("points-uv-length", F_PTS, "return np.hypot(uvw[:, 0], uvw[:, 1])",
@@ -352,8 +356,10 @@ PROBES = [
       "+ 0.5 * np.log(2.0 * np.pi))", LIK + ("tests/test_oifits.py",)),
     P("groups-log-w", F_LIK, "np.sum(g * g / w - np.log(w), axis=1)",
       "np.sum(g * g / w + np.log(w), axis=1)", LIK + ("tests/test_oifits.py",)),
-    P("compression-groups", F_LIK, "        if self.scale_groups is not None:\n"
-      "            columns.append(self.scale_groups)", None, LIK + ("tests/test_oifits.py",)),
+    P("compression-groups", F_LIK, "if self.scale_groups is not None:", "if False:",
+      LIK + ("tests/test_oifits.py",),
+      context="        if self.scale_groups is not None:\n"
+              "            columns.append(self.scale_groups)"),
     P("compression-rounding", F_LIK, "np.round(model.baseline_m * 1e9)",
       "np.round(model.baseline_m * 1e2)", LIK),
     P("best-scale", F_LIK, "        return g / w\n", "        return w / g\n",
@@ -431,8 +437,9 @@ PROBES = [
       FINDINGS),
     P("ordering-nearer", F_FIND, "nearer = abs(a[\"median\"] - peak) < abs(d[\"median\"] - peak)",
       "nearer = abs(a[\"median\"] - peak) > abs(d[\"median\"] - peak)", FINDINGS),
-    P("literal-both", F_FIND, "excluded = (values[\"dish\"] > (1 + TOLERANCE) * values[\"paper_dish\"]\n"
-      "                and", None, FINDINGS),
+    P("literal-both", F_FIND, "\n                and", "\n                or", FINDINGS,
+      context="excluded = (values[\"dish\"] > (1 + TOLERANCE) * values[\"paper_dish\"]\n"
+              "                and"),
     P("forecast-deviation", F_FIND, "\"dev\": 100.0 * max(abs(r - 1) for r in ratios)",
       "\"dev\": 100.0 * min(abs(r - 1) for r in ratios)", FINDINGS),
     P("paper-fit-all", F_FIND, "reproduced = all(d <= TOLERANCE for d in deviations)",
@@ -488,8 +495,10 @@ PROBES = [
       "highest = 90.0 - abs(site.latitude_deg + star.dec_deg)", SCEN),
     P("scenario-horizon-airmass", F_SCEN, "self.campaign.min_altitude_deg < 0:",
       "self.campaign.min_altitude_deg < -90:", SCEN),
-    P("scenario-literal-finite", F_SCEN, "            if sim.visibility == \"paper-literal\":\n"
-      "                raise ConfigError(\"simulation.apertures\"", None, SCEN),
+    P("scenario-literal-finite", F_SCEN, "if sim.visibility == \"paper-literal\":",
+      "if False:", SCEN,
+      context="            if sim.visibility == \"paper-literal\":\n"
+              "                raise ConfigError(\"simulation.apertures\""),
     P("prior-order", F_OPT, "self.lower >= self.upper:", "self.lower > self.upper:", PRIORS + SCEN),
     P("prior-log-positive", F_OPT, "if self.kind == \"log-uniform\" and not self.lower > 0:",
       "if self.kind == \"log-uniform\" and not self.lower >= 0:", PRIORS + SCEN),
@@ -543,8 +552,9 @@ PROBES = [
       "\"bright\": MoonRule(min_illumination=0.6),", EPH),
     P("moon-rule-grey", F_EPH, "\"grey\": MoonRule(max_illumination=0.5),",
       "\"grey\": MoonRule(max_illumination=0.6),", EPH),
-    P("night-sun-limit", F_EPH, "    margin = sun_limit_deg - grid.sun_alt_deg\n    if rule.min",
-      None, EPH),
+    P("night-sun-limit", F_EPH, "margin = sun_limit_deg - grid.sun_alt_deg",
+      "margin = grid.sun_alt_deg - sun_limit_deg", EPH,
+      context="    margin = sun_limit_deg - grid.sun_alt_deg\n    if rule.min"),
     P("night-target-altitude", F_EPH, "target_alt_deg - float(min_altitude_deg))",
       "target_alt_deg - float(min_altitude_deg) + 5.0)", EPH + PLAN),
     P("night-moon-illumination", F_EPH,
@@ -634,31 +644,37 @@ PROBES = [
       "return 1", POL + ("tests/test_oifits.py",)),
     P("scenario-paper-literal-limb", F_SCEN, "            if self.star.limb_darkening != 0:",
       "            if self.star.limb_darkening > 1:", SCEN),
+    P("sigma-weather", F_FNOISE, "camp.exposure_s,", "camp.averaging_s,", CAMP + BUDGET,
+      context="det.time_resolution_s,\n                            camp.exposure_s,"),
+    P("noise-snr-factor", F_NOISE, "counts * np.asarray(snr_factor, dtype=float))",
+      "counts / np.asarray(snr_factor, dtype=float))", NOISE + ELEC),
+    P("sky-zenith-k", F_FNOISE, "zenith, site.extinction_k(lam))", "zenith, site.extinction_k_v)",
+      BUDGET),
+    P("moon-zenith-distance", F_FNOISE, "90.0 - moon.altitude_deg, zenith, site.extinction_k_v)",
+      "moon.altitude_deg, zenith, site.extinction_k_v)", BUDGET),
+    P("night-hours-step", F_EPH, "step_h = grid.step_min / 60.0", "step_h = grid.step_min / 50.0",
+      EPH + PLAN),
+    P("interval-crossing", F_EPH, "return mjd[i] + (mjd[j] - mjd[i]) * m_i / (m_i - m_j)",
+      "return mjd[i] + (mjd[j] - mjd[i]) * 0.5", EPH + PLAN),
+    P("plain-jd-offset", "src/iisim/io/plaintable.py",
+      "return _in_unit(where, table, name, units.day) - 2400000.5",
+      "return _in_unit(where, table, name, units.day) - 2400000.0", OIFITS),
+    P("plain-wavelength-nm", "src/iisim/io/plaintable.py", "(100.0, 30000.0, 1e-9, \"nm\")",
+      "(100.0, 30000.0, 1e-10, \"nm\")", OIFITS),
+    P("oifits-read-pm", F_OI, "\"pmra_mas_yr\": float(row[\"PMRA\"]) * MAS_PER_DEG,",
+      "\"pmra_mas_yr\": float(row[\"PMRA\"]),", OIFITS),
 ]
 
 
-# Probes written with ``new=None`` change one line found through a two-line context; their
-# replacement is spelled out here, keyed by id.
-CONTEXT_EDITS = {
-    "aerosol-sign": ("-np.asarray(aerosol_alpha", "np.asarray(aerosol_alpha"),
-    "telescope-baseline-direction": ("pos[pairs[:, 1]] - pos[pairs[:, 0]]",
-                                     "pos[pairs[:, 0]] - pos[pairs[:, 1]]"),
-    "compression-groups": ("if self.scale_groups is not None:", "if False:"),
-    "literal-both": ("\n                and", "\n                or"),
-    "scenario-literal-finite": ("if sim.visibility == \"paper-literal\":", "if False:"),
-    "night-sun-limit": ("margin = sun_limit_deg - grid.sun_alt_deg",
-                        "margin = grid.sun_alt_deg - sun_limit_deg"),
-}
-
-
 def resolved(probe: Probe) -> Probe:
-    if probe.new is not None:
+    """A probe given as a change inside a longer ``context`` (needed when the changed text
+    alone is not unique in its file), as the change of that context."""
+    if not probe.context:
         return probe
-    a, b = CONTEXT_EDITS[probe.id]
-    if probe.old.count(a) != 1:
-        raise ValueError(f"probe {probe.id}: its edit {a!r} is not in its context once")
-    return Probe(probe.id, probe.path, probe.old, probe.old.replace(a, b), probe.tests,
-                 probe.equivalent)
+    if probe.context.count(probe.old) != 1:
+        raise ValueError(f"probe {probe.id}: {probe.old!r} is not in its context once")
+    return Probe(probe.id, probe.path, probe.context,
+                 probe.context.replace(probe.old, probe.new), probe.tests, probe.equivalent)
 
 
 # ------------------------------------------------------------------------------ running
@@ -683,7 +699,7 @@ def check(probes, root=ROOT) -> list[str]:
         if p.id in seen:
             problems.append(f"{p.id}: duplicate id")
         seen.add(p.id)
-        if p.path.startswith(OFF_LIMITS) or any(p.path.startswith(o) for o in OFF_LIMITS):
+        if p.path.startswith(OFF_LIMITS):
             problems.append(f"{p.id}: {p.path} is off limits")
             continue
         path = root / p.path
@@ -747,6 +763,14 @@ def make_copy(base: Path, name: str) -> Path:
     return copy
 
 
+def changed_line(probe: Probe) -> tuple[str, str]:
+    """The one line a probe changes, before and after (stripped)."""
+    for a, b in zip(probe.old.splitlines(), probe.new.splitlines()):
+        if a != b:
+            return a.strip(), b.strip()
+    return probe.old.strip(), probe.new.strip()
+
+
 def probe_once(copy: Path, probe: Probe, timeout: float) -> Outcome:
     path = copy / probe.path
     original = path.read_text()
@@ -757,7 +781,8 @@ def probe_once(copy: Path, probe: Probe, timeout: float) -> Outcome:
         path.write_text(original)
     verdict = {"passed": "equivalent" if probe.equivalent else "survived",
                "failed": "killed"}.get(status, status)
-    return Outcome(probe.id, probe.path, probe.old.strip(), probe.new.strip(), probe.tests,
+    before, after = changed_line(probe)
+    return Outcome(probe.id, probe.path, before, after, probe.tests,
                    verdict, first or probe.equivalent, round(seconds, 1), probe.equivalent)
 
 
@@ -811,8 +836,8 @@ def main(argv=None) -> int:
     problems = check(probes)
     if args.list:
         for p in probes:
-            print(f"{p.id:32s} {p.path.removeprefix('src/iisim/'):28s} "
-                  f"{' '.join(p.old.split())[:60]!r} -> {' '.join(p.new.split())[:60]!r}")
+            a, b = changed_line(p)
+            print(f"{p.id:32s} {p.path.removeprefix('src/iisim/'):28s} {a[:60]!r} -> {b[:60]!r}")
         print(f"{len(probes)} probes")
     if problems:
         print("\n".join(["probes that do not apply:", *problems]), file=sys.stderr)
@@ -851,14 +876,16 @@ def main(argv=None) -> int:
                 print(f"  {o.status:9s} {o.id:32s} {o.killed_by} ({o.seconds:.0f} s)",
                       flush=True)
         outcomes = [f.result() for f in futures]
-    survived = [o for o in outcomes if o.status == "survived"]
-    equivalent = [o for o in outcomes if o.status == "equivalent"]
+    count = {k: [o.id for o in outcomes if o.status == k]
+             for k in ("killed", "error", "timeout", "equivalent", "survived")}
     print()
     print(table(outcomes))
-    print(f"\n{len(outcomes)} probes: {len(outcomes) - len(survived) - len(equivalent)} "
-          f"killed, {len(equivalent)} equivalent (survive by design), {len(survived)} "
-          f"survived ({', '.join(o.id for o in survived) or 'none'}); "
-          f"{time.perf_counter() - t_start:.0f} s")
+    print(f"\n{len(outcomes)} probes: {len(count['killed'])} killed by a failing test, "
+          f"{len(count['error'])} by a collection error ({', '.join(count['error']) or 'none'}), "
+          f"{len(count['timeout'])} timed out, {len(count['equivalent'])} equivalent (survive "
+          f"by design), {len(count['survived'])} survived "
+          f"({', '.join(count['survived']) or 'none'}); {time.perf_counter() - t_start:.0f} s")
+    survived = count["survived"]
     if args.json:
         args.json.write_text(json.dumps([asdict(o) for o in outcomes], indent=1))
     return 1 if survived else 0

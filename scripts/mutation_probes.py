@@ -15,6 +15,7 @@ two cores)::
     .venv/bin/python scripts/mutation_probes.py --check        # every probe still applies
     .venv/bin/python scripts/mutation_probes.py -k likelihood  # probes whose id, file or
                                                                # text contains a word
+    .venv/bin/python scripts/mutation_probes.py --id ess-threshold --id pareto-threshold
     .venv/bin/python scripts/mutation_probes.py --jobs 2 --json /tmp/probes.json
 
 The exit status is 0 when every probe was killed (or is marked ``equivalent``: a mutant
@@ -819,6 +820,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-k", dest="keyword", action="append", default=[],
                         help="only probes whose id, file or text contains this (repeatable)")
+    parser.add_argument("--id", dest="ids", action="append", default=[],
+                        help="only the probe of this id (repeatable)")
     parser.add_argument("--list", action="store_true", help="list the probes and stop")
     parser.add_argument("--check", action="store_true",
                         help="check that every probe applies, run no tests")
@@ -833,6 +836,12 @@ def main(argv=None) -> int:
     if args.keyword:
         probes = [p for p in probes if any(k in p.id or k in p.path or k in p.old
                                            for k in args.keyword)]
+    if args.ids:
+        unknown = set(args.ids) - {p.id for p in probes}
+        if unknown:
+            print(f"no probe with id {', '.join(sorted(unknown))}", file=sys.stderr)
+            return 2
+        probes = [p for p in probes if p.id in args.ids]
     problems = check(probes)
     if args.list:
         for p in probes:

@@ -115,16 +115,14 @@ def test_diagnose_refuses_failed_fits_bound_hits_and_empty_runs():
     assert diagnose(_fit(), None)[0] is False
 
 
-def test_laplace_fit_flags_an_optimum_on_the_prior_bound():
-    """A likelihood peaked outside the prior box: the constrained optimum sits on the
-    bound, which makes a Laplace proposal untrustworthy."""
+def _line_fit(a_true):
+    """laplace_fit of d = a_true t (no noise, sigma 0.1, 50 points) under a uniform prior
+    [0, 1] on a; sigma(a) = 0.1 / sqrt(sum t^2)."""
     from iisim.inference.samplers.importance import laplace_fit
 
     t = np.linspace(0.0, 1.0, 50)
 
     class Model:
-        """m = a t."""
-
         names, ndim = ("a",), 1
 
         def __call__(self, theta):
@@ -134,16 +132,19 @@ def test_laplace_fit_flags_an_optimum_on_the_prior_bound():
             return np.ones(1)
 
     class Line:
-        """d = 2 t exactly: the best a = 2 lies outside the prior [0, 1]."""
-
         name, nuisance, scale_groups, model = "gaussian", (), None, Model()
-        data, sigma = 2.0 * t, np.full(t.size, 0.1)
+        data, sigma = a_true * t, np.full(t.size, 0.1)
         inv_sigma = 1 / sigma
 
-        def residuals(self, theta):
-            return (self.data - theta[0] * t) * self.inv_sigma
+    return laplace_fit(Line(), JointPrior(["a"], [Uniform(0.0, 1.0)]), n_starts=1), \
+        0.1 / np.sqrt(np.sum(t * t))
 
-    fit = laplace_fit(Line(), JointPrior(["a"], [Uniform(0.0, 1.0)]), n_starts=1)
+
+def test_laplace_fit_flags_an_optimum_on_the_prior_bound():
+    """A likelihood peaked outside the prior box (d = 2 t exactly, the best a = 2 outside
+    the prior [0, 1]): the constrained optimum sits on the bound, which makes a Laplace
+    proposal untrustworthy."""
+    fit, _ = _line_fit(2.0)
     assert fit.at_bound == ["a"] and fit.theta[0] == pytest.approx(1.0)
 
 
@@ -170,31 +171,6 @@ def test_auto_keeps_importance_when_it_checks_out_and_falls_back_otherwise(monke
     monkeypatch.setattr(importance.ImportanceSampler, "attempt", lambda *a, **k: bad)
     assert sampler.run(toy, prior, rng=np.random.default_rng(0)) == "nested result"
     assert calls == ["auto: fell back to nested sampling because ESS/N = 0.30 < 0.5"]
-
-
-def _line_fit(a_true, bound=1.0):
-    """laplace_fit of d = a_true t (no noise, sigma 0.1, 50 points) under a uniform prior
-    [0, bound] on a; sigma(a) = 0.1 / sqrt(sum t^2)."""
-    from iisim.inference.samplers.importance import laplace_fit
-
-    t = np.linspace(0.0, 1.0, 50)
-
-    class Model:
-        names, ndim = ("a",), 1
-
-        def __call__(self, theta):
-            return np.atleast_2d(theta)[:, :1] * t
-
-        def scales(self):
-            return np.ones(1)
-
-    class Line:
-        name, nuisance, scale_groups, model = "gaussian", (), None, Model()
-        data, sigma = a_true * t, np.full(t.size, 0.1)
-        inv_sigma = 1 / sigma
-
-    return laplace_fit(Line(), JointPrior(["a"], [Uniform(0.0, bound)]), n_starts=1), \
-        0.1 / np.sqrt(np.sum(t * t))
 
 
 def test_laplace_fit_flags_an_optimum_within_a_thousandth_of_a_sigma_of_the_bound():

@@ -109,6 +109,29 @@ def test_moon_rules_restrict_the_hours():
     assert np.all(far <= hours["any"] + 1e-9) and far.sum() < hours["any"].sum()
 
 
+def test_named_moon_rules_at_their_illumination_thresholds():
+    # dark sky, target at 60 deg, Moon up at 30 deg and 90 deg away, lit 45 ... 65 %:
+    # "bright" needs >= 50 % lit, "grey" allows <= 50 % when up, "dark" no Moon up
+    illum = np.array([0.45, 0.5, 0.55, 0.65])
+    n = illum.size
+    grid = eph.SkyGrid(latitude_deg=30.0, longitude_deg=0.0, height_m=0.0, step_min=5.0,
+                       mjd=60000.0 + np.arange(n) * 5 / 1440, night=np.zeros(n, dtype=int),
+                       dates=(None,), last_rad=np.zeros(n), sun_alt_deg=np.full(n, -30.0),
+                       moon_alt_deg=np.full(n, 30.0), moon_ra_rad=np.zeros(n),
+                       moon_dec_rad=np.zeros(n), moon_illumination=illum,
+                       moon_phase_angle_deg=np.zeros(n))
+    alt, sep = np.full((1, n), 60.0), np.full((1, n), 90.0)
+
+    def passes(name):
+        margin = eph.observable_margin(grid, alt, sep, 30.0, -18.0, eph.moon_rule(name))
+        return list(margin[0] >= 0)
+
+    assert passes("any") == [True] * 4
+    assert passes("bright") == [False, True, True, True]
+    assert passes("grey") == [True, True, False, False]
+    assert passes("dark") == [False] * 4
+
+
 def test_target_hours_agree_with_a_brute_force_count():
     grid = eph.sky_grid(*VERITAS, "2027-01-05", "2027-01-06", step_min=5.0)
     ra, dec = eph.apparent_places(84.053, -1.2019, grid.mjd_mid)

@@ -105,6 +105,11 @@ def test_primary_header_has_the_mandatory_keywords(exported, run):
     assert head["II TIMERES"] == pytest.approx(3e-9) and head["II CHANNELS"] == 2
     assert head["II BKG RATE"] == 1.5e6 and head["II SIMULATED"] is True
     assert names == ["OI_TARGET", "OI_ARRAY", "OI_WAVELENGTH", "OI_VIS2"]
+    # the band in nm (570 +- 0.5) and its resolution lambda / dlambda; projected baselines
+    assert (head["WAVELMIN"], head["WAVELMAX"]) == (pytest.approx(569.5), pytest.approx(570.5))
+    assert head["SPEC_RES"] == pytest.approx(570.0) and head["NUM_CHAN"] == 1
+    assert head["BASE_MIN"] == pytest.approx(table["uv_dist"].value.min(), rel=1e-12)
+    assert head["BASE_MAX"] == pytest.approx(table["uv_dist"].value.max(), rel=1e-12)
 
 
 def test_tables_follow_oifits2(exported, run):
@@ -209,6 +214,32 @@ def test_iisim_reads_back_what_it_wrote(exported, run):
                                "time_resolution_s": 3e-9, "channels": 2,
                                "background_hz": 1.5e6, "simulated": True}
     assert back.meta["header"]["INSTRUME"] == "II-570NM"
+
+
+def test_a_baseline_written_from_its_other_end_reads_back_the_same(exported, tmp_path):
+    # STA_INDEX (j, i) with (u, v) -> -(u, v) is the same measurement: the reader orders
+    # the ends as OI_ARRAY lists the stations and flips (u, v) with them
+    flipped = tmp_path / "flipped.fits"
+    with fits.open(exported) as hdul:
+        data = hdul["OI_VIS2"].data
+        data["STA_INDEX"][::2] = data["STA_INDEX"][::2, ::-1]
+        data["UCOORD"][::2] *= -1
+        data["VCOORD"][::2] *= -1
+        hdul.writeto(flipped)
+    back, again = read_oifits(exported), read_oifits(flipped)
+    assert list(again["baseline"]) == list(back["baseline"])
+    for col in ("u", "v", "vis2", "sigma"):
+        np.testing.assert_array_equal(np.asarray(again[col]), np.asarray(back[col]))
+
+
+def test_stations_without_a_diameter_get_the_circle_of_their_area():
+    from iisim.io.oifits import metadata_from_scenario
+
+    scenario = load_scenario("polaris-tactic", [f"apertures.telescope[{i}].diameter_m=0.0"
+                                                for i in range(3)])
+    diameters = [s.diameter_m for s in metadata_from_scenario(scenario).stations]
+    areas = scenario.apertures.areas_m2            # pi (D/2)^2 = A
+    np.testing.assert_allclose(np.pi * (np.array(diameters) / 2) ** 2, areas, rtol=1e-12)
 
 
 def test_write_is_atomic_and_never_replaces_silently(run, tmp_path):

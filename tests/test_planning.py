@@ -74,6 +74,23 @@ def test_plan_ranks_and_flags_unobservable_targets(veritas_plan):
     assert sirius["lobe_coverage"] == 0.0 and sirius["first_null_m"] < sirius["b_min_m"]
 
 
+def test_lobe_coverage_and_diameter_error_follow_their_definitions(veritas_plan):
+    # lobe coverage: the fraction of 20 equal bins of [0, first null] holding a point;
+    # sigma(theta) = precision x theta
+    plan = veritas_plan[0]
+    partial = 0
+    for row in plan.table:
+        if not np.isfinite(row["precision_pct"]):
+            continue
+        b, b0 = plan.points(int(row["index"])).flat_uv_m, row["first_null_m"]
+        inside = b[b < b0]
+        assert row["lobe_coverage"] == np.unique(np.floor(inside / b0 * 20)).size / 20
+        partial += 0 < row["lobe_coverage"] < 1
+        assert row["sigma_theta_mas"] == pytest.approx(
+            row["precision_pct"] / 100 * row["theta_mas"], rel=1e-12)
+    assert partial >= 1
+
+
 def test_precision_scales_as_one_over_sqrt_time(veritas_plan):
     full, half = veritas_plan
     for row in full.table:

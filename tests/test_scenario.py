@@ -2,6 +2,7 @@
 
 import copy
 
+import numpy as np
 import pytest
 
 from iisim.errors import ConfigError
@@ -147,6 +148,17 @@ BAD = [
      "inference.priors.R.lower", "smaller than upper"),
     ("polaris-mace", "inference.priors.R", {"kind": "cauchy"}, "inference.priors.R.kind",
      "allowed values"),
+    # each rule just at its edge: equal bounds, a band as wide as its wavelength, F < 1,
+    # a log-uniform prior reaching 0, true as a count
+    ("polaris-mace", "inference.priors.R", {"kind": "uniform", "lower": 5.0, "upper": 5.0},
+     "inference.priors.R.lower", "smaller than upper"),
+    ("polaris-mace", "inference.priors.R", {"kind": "log-uniform", "lower": 0.0, "upper": 5.0},
+     "inference.priors.R.lower", "> 0"),
+    ("polaris-mace", "detector.bandwidth_nm", 570.0, "detector.bandwidth_nm",
+     "smaller than wavelength_nm"),
+    ("polaris-mace", "detector.excess_noise_factor", 0.99, "detector.excess_noise_factor",
+     ">= 1"),
+    ("polaris-mace", "detector.channels", True, "detector.channels", "whole number"),
 ]
 
 
@@ -180,3 +192,46 @@ def test_override_syntax_errors():
         apply_overrides({}, ["nonsense"])
     with pytest.raises(ConfigError, match="no element 9"):
         apply_overrides(read_source("polaris-mace"), ["apertures.panel[9].x_m=1"])
+
+
+def test_a_night_must_end_after_it_starts():
+    raw = read_source("polaris-tactic")
+    for key in ("start_utc", "nights", "hours_per_night"):
+        del raw["campaign"][key]
+    raw["campaign"]["nights_utc"] = [["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
+                                     ["2025-11-03T15:00:00", "2025-11-03T15:00:00"]]
+    with pytest.raises(ConfigError, match="the end must come after the start") as err:
+        scenario_from_dict(raw)
+    assert err.value.field == "campaign.nights_utc[1]"
+
+
+def test_points_are_whole_averages_at_their_mid_times():
+    # a 2 h 10 min window of 15-min points: 8 whole points centred at start + (k + 1/2) 15 min
+    from iisim.scenario.campaign import Campaign
+
+    start = 60980.5
+    camp = Campaign(windows_mjd=((start, start + 130 / 1440),), averaging_min=15.0)
+    mjd, night = camp.point_times_mjd()
+    np.testing.assert_allclose(mjd, start + (np.arange(8) + 0.5) * 15 / 1440, rtol=0,
+                               atol=1e-9)
+    assert list(night) == [0] * 8
+
+
+def test_an_atmosphere_needs_the_target_above_the_horizon():
+    with pytest.raises(ConfigError, match="airmass is undefined") as err:
+        load_scenario("polaris-mace", ["campaign.min_altitude_deg=-5.0",
+                                       'simulation.atmosphere="extinction"'])
+    assert err.value.field == "campaign.min_altitude_deg"
+    assert load_scenario("polaris-mace", ["campaign.min_altitude_deg=-5.0"]).campaign \
+        .min_altitude_deg == -5.0                  # without atmosphere or sky: allowed
+
+
+def test_norm_is_free_only_with_the_gaussian_likelihood():
+    ok = load_scenario("polaris-mace", ['inference.free=["R", "norm"]'])
+    assert ok.inference.free == ("R", "norm")
+    for likelihood in ("marginalised-normalisation", "marginalised-per-night",
+                       "marginalised-per-pair"):
+        with pytest.raises(ConfigError, match="'norm' cannot be free") as err:
+            load_scenario("polaris-mace", [f'inference.likelihood="{likelihood}"',
+                                           'inference.free=["R", "norm"]'])
+        assert err.value.field == "inference.free"

@@ -78,13 +78,18 @@ def test_sexagesimal_right_ascension_is_in_hours(text):
     assert s.star.dec_deg == pytest.approx(89 + 15 / 60 + 50.8 / 3600, abs=1e-9)
 
 
-def test_explicit_night_windows():
+def _with_nights_utc(windows):
+    """The polaris-tactic preset with explicit night windows instead of its nights."""
     raw = read_source("polaris-tactic")
     for key in ("start_utc", "nights", "hours_per_night"):
         del raw["campaign"][key]
-    raw["campaign"]["nights_utc"] = [["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
-                                     ["2025-11-03T15:00:00", "2025-11-03T16:00:00"]]
-    s = scenario_from_dict(raw)
+    raw["campaign"]["nights_utc"] = windows
+    return raw
+
+
+def test_explicit_night_windows():
+    s = scenario_from_dict(_with_nights_utc([["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
+                                             ["2025-11-03T15:00:00", "2025-11-03T16:00:00"]]))
     mjd, night = s.campaign.point_times_mjd()
     assert len(mjd) == 8 + 4 and list(night).count(1) == 4
 
@@ -195,11 +200,8 @@ def test_override_syntax_errors():
 
 
 def test_a_night_must_end_after_it_starts():
-    raw = read_source("polaris-tactic")
-    for key in ("start_utc", "nights", "hours_per_night"):
-        del raw["campaign"][key]
-    raw["campaign"]["nights_utc"] = [["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
-                                     ["2025-11-03T15:00:00", "2025-11-03T15:00:00"]]
+    raw = _with_nights_utc([["2025-11-01T14:00:00", "2025-11-01T16:00:00"],
+                            ["2025-11-03T15:00:00", "2025-11-03T15:00:00"]])
     with pytest.raises(ConfigError, match="the end must come after the start") as err:
         scenario_from_dict(raw)
     assert err.value.field == "campaign.nights_utc[1]"

@@ -101,3 +101,25 @@ def test_chain_rule_jacobian_equals_central_differences_of_the_model(free, u_ld,
     want = (4 * central(5e-4) - central(1e-3)) / 3
     error = np.abs(model.jacobian(truth) - want).max(axis=0) / np.abs(want).max(axis=0)
     assert np.all(error < 1e-6), error
+
+
+def test_normal_prior_adds_its_precision_to_the_fisher_matrix():
+    # m = a t, sigma 0.1 on 20 points: F = sum t^2 / sigma^2; with a normal prior of std s
+    # the covariance is 1 / (F + 1 / s^2); a nuisance-free, scale-free case
+    t = np.linspace(0.1, 2.0, 20)
+
+    class Line:
+        names = ("a",)
+
+        def __call__(self, theta):
+            return np.atleast_2d(theta)[:, :1] * t
+
+        def scales(self):
+            return np.ones(1)
+
+    sigma, s = np.full(t.size, 0.1), 0.02
+    f = np.sum(t**2) / 0.1**2
+    cov = fisher.covariance(Line(), sigma, np.array([1.5]), prior_precision=[1 / s**2])
+    assert cov[0, 0] == pytest.approx(1 / (f + 1 / s**2), rel=1e-8)
+    assert fisher.covariance(Line(), sigma, np.array([1.5]))[0, 0] == pytest.approx(1 / f,
+                                                                                   rel=1e-8)

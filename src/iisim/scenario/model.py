@@ -104,12 +104,6 @@ class Scenario(Validated):
                                       "(the mirror size averages |V|^2, docs/physics.md "
                                       "section 11); give it, or set simulation.apertures = "
                                       "'point'")
-        if (sim.atmosphere != "none" or sim.background != "none") and \
-                self.campaign.min_altitude_deg < 0:
-            raise ConfigError("campaign.min_altitude_deg", self.campaign.min_altitude_deg,
-                              "must be >= 0 with an atmosphere or sky background (the "
-                              "airmass is undefined below the horizon); or set "
-                              "simulation.atmosphere and simulation.background to 'none'")
 
     def _check_rises(self) -> None:
         """The highest altitude a star reaches is 90 - |latitude - declination| (deg)."""

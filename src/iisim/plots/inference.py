@@ -19,7 +19,8 @@ import numpy as np
 
 from iisim.plots import style
 from iisim.plots.output import close, new_figure
-from iisim.plots.tables import baseline_index, break_gaps, column_values, default_baselines
+from iisim.plots.tables import (
+    baseline_index, break_gaps, check_baselines, column_values, default_baselines)
 
 __all__ = ["corner_plot", "posterior_predictive_plot", "radius_curve_plot", "close",
            "corner_title"]
@@ -99,11 +100,8 @@ def posterior_predictive_plot(result, observations, baselines=None, n_curves=50,
     residual panel: (data - model)/sigma for the model at the posterior median of each
     parameter, with the static model's difference from it in the same units."""
     names, bidx = baseline_index(observations)
-    baselines = list(default_baselines(observations) if baselines is None else baselines)
-    unknown = [b for b in baselines if b not in names]
-    if unknown:
-        raise ValueError(f"baseline {unknown[0]!r} is not in the table (it has "
-                         f"{', '.join(names[:20])}{' ...' if len(names) > 20 else ''})")
+    baselines = check_baselines(
+        default_baselines(observations) if baselines is None else baselines, names)
     fig = new_figure((11.0, 4.3 * len(baselines) + 0.6)) if fig is None else fig
     axes = fig.subplots(2 * len(baselines), 1, sharex=True, squeeze=False,
                         height_ratios=[3, 1] * len(baselines))[:, 0]

@@ -85,6 +85,15 @@ def default_baselines(table, n=2):
     return [names[k] for k in chosen[:n]]
 
 
+def check_baselines(wanted, names) -> list:
+    """``wanted`` as a list, or a ValueError naming the baselines not among ``names``."""
+    wanted = list(wanted)
+    missing = [b for b in wanted if b not in names]
+    if missing:
+        raise ValueError(f"baselines {missing} are not in the table (it has "
+                         f"{', '.join(names[:20])}{' ...' if len(names) > 20 else ''})")
+    return wanted
+
 
 def baseline_medians(table, bidx=None, n=None, column="uv_dist", mask=None) -> np.ndarray:
     """Median of ``column`` per baseline (table order) over the rows of ``mask`` (default

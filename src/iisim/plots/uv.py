@@ -10,8 +10,8 @@ from matplotlib.lines import Line2D
 from iisim.plots import style
 from iisim.plots.output import axes_or_new
 from iisim.plots.tables import (
-    baseline_index, column_values, night_date, night_mask, spread_baselines, title_name,
-    tracks,
+    baseline_index, check_baselines, column_values, night_date, night_mask, spread_baselines,
+    title_name, tracks,
 )
 
 __all__ = ["uv_coverage", "draw_tracks"]
@@ -39,11 +39,7 @@ def draw_tracks(ax, table, mask, baselines=None, style_kind="solid", lw=1.8, con
     all_names, night_tracks = tracks(table, mask)
     n_all = len(all_names)
     if baselines is not None:
-        wanted = list(baselines)
-        missing = [b for b in wanted if b not in all_names]
-        if missing:
-            raise ValueError(f"baselines {missing} are not in the table (it has "
-                             f"{', '.join(all_names[:20])}{' ...' if n_all > 20 else ''})")
+        wanted = check_baselines(baselines, all_names)
         night_tracks = [t for t in night_tracks if t[1] in wanted]
     u_all, v_all = column_values(table, "u"), column_values(table, "v")
     named, rest = night_tracks[:style.MAX_LABELLED], night_tracks[style.MAX_LABELLED:]

@@ -14,7 +14,8 @@ from iisim.physics.visibility import vis2 as vis2_function
 from iisim.plots import style
 from iisim.plots.output import axes_or_new
 from iisim.plots.tables import (
-    baseline_index, break_gaps, column_values, default_baselines, night_mask, title_name,
+    baseline_index, break_gaps, check_baselines, column_values, default_baselines, night_mask,
+    title_name,
 )
 from iisim.plots.uv import conjugate_legend_handle, draw_tracks
 
@@ -125,11 +126,8 @@ def vis2_vs_time(table, baselines=None, night=None, ax=None):
     Figure, or the Axes when ``ax`` is given.
     """
     all_names, bidx = baseline_index(table)
-    baselines = list(default_baselines(table) if baselines is None else baselines)
-    missing = [b for b in baselines if b not in all_names]
-    if missing:
-        raise ValueError(f"baselines {missing} are not in the table (it has "
-                         f"{', '.join(all_names[:20])}{' ...' if len(all_names) > 20 else ''})")
+    baselines = check_baselines(default_baselines(table) if baselines is None else baselines,
+                                all_names)
     mask = np.ones(len(table), bool) if night is None else night_mask(table, night)
     fig, ax, new = axes_or_new(ax, figsize=(8.0, 4.8))
     mjd_all = column_values(table, "mjd")

@@ -167,17 +167,20 @@ def run_dynesty(loglike, prior_transform, ndim, *, nlive=250, bound="single",
         if not resumed:
             remove_checkpoint(checkpoint)
         record_path(checkpoint).write_text(json.dumps(expected) + "\n")
-    if sampler is None:
-        sampler = dynesty.NestedSampler(loglike, prior_transform, ndim, nlive=nlive,
-                                        bound=bound, sample=sample, rstate=rng)
     kwargs = {"dlogz": dlogz}
     if checkpoint is not None:
         kwargs.update(checkpoint_file=str(checkpoint), checkpoint_every=checkpoint_every)
-    pbar, show = get_print_func(None, progress, initial=sampler.it - 1) if progress \
-        else (None, None)
 
     with deferred_signals() as held, warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="You are resuming a finished static run")
+        if sampler is None:
+            # inside the block: a Ctrl-C while the first live points are drawn waits for
+            # the first iteration (through dynesty's wrapper of the likelihood it would
+            # print dynesty's traceback)
+            sampler = dynesty.NestedSampler(loglike, prior_transform, ndim, nlive=nlive,
+                                            bound=bound, sample=sample, rstate=rng)
+        pbar, show = get_print_func(None, progress, initial=sampler.it - 1) if progress \
+            else (None, None)
 
         def each_iteration(results, niter, ncall, **kw):
             if show is not None:

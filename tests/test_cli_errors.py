@@ -229,3 +229,15 @@ def test_show_falls_back_to_values_when_an_override_cannot_be_written_in_place(c
     assert code == 0 and out.startswith("# written from the parsed values")
     assert tomllib.loads(out)["inference"]["priors"]["R"]["lower"] == 70.0
     assert 'ra = "02h31m49.09s"' in out
+
+
+def test_a_reader_that_stops_early_ends_the_output_quietly():
+    """``iisim facilities | head -1``: the pipe's reader is gone before iisim writes."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "iisim.cli", "facilities"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()                        # the reader leaves at once
+    err = proc.communicate(timeout=120)[1].decode()
+    assert proc.returncode == 141 and err == ""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import signal
 import sys
 import warnings
@@ -621,6 +622,11 @@ def main(argv=None) -> int:
         print("iisim: error: out of memory; use fewer points (fewer nights or apertures, "
               "or a longer campaign.averaging_min)", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader of the output has gone (``iisim facilities | head -3``): stop quietly,
+        # as cat does, with no message about it at exit either
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except OSError as exc:  # disk full, permission denied: the message says it all
         print(f"iisim: error: {exc}", file=sys.stderr)
         return 1

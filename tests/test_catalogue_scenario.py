@@ -109,9 +109,24 @@ def test_star_name_fills_position_temperature_and_the_published_diameter(eps_ori
     # the VERITAS uniform-disk fit at 416 nm, 0.631 mas (Abeysekara et al. 2020)
     assert 2 * star.theta_radius_rad / MAS == pytest.approx(0.631, rel=1e-9)
     assert star.is_static and star.limb_darkening == 0.0 and star.temperature_k > 20000
-    assert eps_ori.inference.free == ("R",) and not eps_ori.inference.compare_static
+    assert eps_ori.inference.model == "ud" and eps_ori.inference.free == ("theta_ud_mas",)
+    assert not eps_ori.inference.compare_static
     magic = scenario_from_dict(named(apertures={"facility": "magic"}))
     assert 2 * magic.star.theta_radius_rad / MAS == pytest.approx(0.606, rel=1e-9)  # MAGIC's
+
+
+@pytest.mark.parametrize("inference, star, model, free", [
+    ({}, {}, "ud", ("theta_ud_mas",)),
+    ({}, {"limb_darkening": 0.4}, "ld", ("theta_ld_mas",)),      # u_ld the star's
+    ({"model": "ud"}, {"limb_darkening": 0.4}, "ud", ("theta_ud_mas",)),
+    ({"model": "ld"}, {}, "ld", ("theta_ld_mas",)),
+    ({"model": "pulsating"}, {}, "pulsating", ("R",)),
+    ({"free": ["R", "norm"]}, {}, "pulsating", ("R", "norm")),
+])
+def test_a_static_catalogue_star_is_fitted_as_its_disk(inference, star, model, free):
+    s = scenario_from_dict(named(inference=inference, star=star))
+    assert (s.inference.model, s.inference.free) == (model, free)
+    assert not s.inference.compare_static
 
 
 def test_star_values_override_and_bad_names():

@@ -85,4 +85,4 @@ def test_run_on_a_star_a_facility_and_dates(capsys, tmp_path):
     assert first["windows_utc"] and first["hours"] > 5 and 0 <= first["moon_illumination"] <= 1
     assert first["expected_hours"] == pytest.approx(0.7 * first["hours"])
     summary = json.loads((out_dir / "summary.json").read_text())
-    assert set(summary["parameters"]) == {"R"}
+    assert set(summary["parameters"]) == {"theta_ud_mas"}

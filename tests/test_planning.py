@@ -47,8 +47,8 @@ def test_plan_is_the_forecast_of_the_scenario_a_file_would_give(veritas_plan):
                      "weather_fraction": 1.0},
         "inference": {"likelihood": "marginalised-normalisation"}})
     result = forecast(scenario)
-    assert row["precision_pct"] == pytest.approx(result["parameters"]["R"]["percent"],
-                                                 rel=1e-4)
+    assert row["precision_pct"] == pytest.approx(
+        result["parameters"]["theta_ud_mas"]["percent"], rel=1e-4)
     assert row["snr"] == pytest.approx(result["snr_total"], rel=1e-4)
     assert row["n_points"] == result["n_points"]
     assert row["hours"] == pytest.approx(scenario.campaign.hours, rel=1e-12)

@@ -191,7 +191,7 @@ def plan(facility, targets, from_date, to_date, *, telescopes=None, instrument=N
              "to_date": nights.grid.dates[-1].isoformat()}
     options = dict(
         simulation=SimulationOptions(),
-        inference=InferenceOptions(free=("R",), compare_static=False, likelihood=(
+        inference=InferenceOptions(model="ud", compare_static=False, likelihood=(
             "marginalised-normalisation" if free_normalisation else "gaussian")))
     wavelength = detector.wavelength_m
     last = np.unwrap(nights.grid.last_rad)
@@ -219,7 +219,7 @@ def plan(facility, targets, from_date, to_date, *, telescopes=None, instrument=N
             continue
         points = _target_points(scenario, nights, k, last)
         result = forecast(scenario, points)
-        frac = result["parameters"]["R"]["percent"] / 100.0
+        frac = result["parameters"]["theta_ud_mas"]["percent"] / 100.0
         b = points.flat_uv_m
         b0 = row["first_null_m"]
         inside = b[b < b0]

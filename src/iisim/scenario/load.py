@@ -155,8 +155,8 @@ def scenario_from_dict(raw: dict) -> Scenario:
     campaign = _campaign(top.table("campaign"), star_sec, site, facility)
     star = _star(star_sec, campaign)
     simulation = top.table("simulation", None).build(SimulationOptions)
-    inference = _inference(top.table("inference", None), static_default=catalogue_star
-                           and star.is_static)
+    inference = _inference(top.table("inference", None),
+                           static_star=star if catalogue_star and star.is_static else None)
     sweep = top.table("sweep").build(SweepOptions) if top.has("sweep") else None
     top.finish()
     return Scenario(name=name, description=description, star=star, site=site,
@@ -386,15 +386,23 @@ def _campaign(sec: Section, star_sec: Section, site: Site, facility) -> Campaign
     return sec.build(Campaign, windows_mjd=windows)
 
 
-def _inference(sec: Section, static_default: bool = False) -> InferenceOptions:
-    """``[inference]``; for a static catalogue star (``static_default``) the defaults are
-    ``free = ["R"]`` and no pulsating-versus-static comparison (there is no pulsation to
-    look for), each overridable."""
+def _inference(sec: Section, static_star=None) -> InferenceOptions:
+    """``[inference]``. For a static catalogue star (``static_star``) the defaults are its
+    disk: the uniform disk (``model = "ud"``, free ``theta_ud_mas``), or for a star with
+    limb darkening the limb-darkened disk with free ``theta_ld_mas`` (u_ld the star's),
+    or free ``R`` when ``model = "pulsating"`` is asked for; and no pulsating-versus-static
+    comparison (there is no pulsation to look for). Each is overridable."""
     psec = sec.table("priors", None)
     priors = {name: psec.table(name).build(Prior) for name in list(psec.raw)}
     psec.finish()
-    if static_default:
-        sec = _with_defaults(sec, {"free": ["R"], "compare_static": False})
+    if static_star is not None:
+        defaults = {"compare_static": False}
+        if not sec.has("free"):
+            disk = "ld" if static_star.limb_darkening > 0 else "ud"
+            model = defaults["model"] = sec.raw.get("model", disk)
+            defaults["free"] = {"pulsating": ["R"], "ud": ["theta_ud_mas"],
+                                "ld": ["theta_ld_mas"]}.get(model)
+        sec = _with_defaults(sec, {k: v for k, v in defaults.items() if v is not None})
     return sec.build(InferenceOptions, priors=priors)
 
 

@@ -90,6 +90,24 @@ def test_export_refuses_to_replace_a_file_unless_forced(exported, capsys):
     assert run(capsys, "export", run_dir, "--out", fits_file, "--force")[0] == 0
 
 
+def test_an_export_into_the_run_directory_is_one_of_its_files(tmp_path, capsys):
+    """Listed in the run's manifest: the run stays iisim's own (simulate --force replaces
+    it), and a second export needs --force like any file."""
+    run_dir = tmp_path / "run"
+    args = ("simulate", "polaris-tactic", "--out", run_dir, "--no-figures",
+            "--set", "campaign.nights=1")
+    assert run(capsys, *args)[0] == 0
+    assert run(capsys, "export", run_dir)[0] == 0
+    listed = json.loads((run_dir / "run.json").read_text())["manifest"]["files"]
+    assert "observations.fits" in listed
+    code, _, err = run(capsys, "export", run_dir)
+    assert code == 2 and "exists" in err
+    assert run(capsys, "export", run_dir, "--force")[0] == 0
+    assert run(capsys, "infer", run_dir, "--quiet")[0] == 0       # the manifest still checks
+    assert run(capsys, *args, "--force")[0] == 0
+    assert not (run_dir / "observations.fits").exists()
+
+
 def test_dish_panels_become_oifits_stations(tmp_path, capsys):
     run_dir = tmp_path / "mace"
     assert run(capsys, "simulate", "polaris-mace", "--out", run_dir, "--no-figures",

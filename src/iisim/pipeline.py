@@ -180,8 +180,17 @@ def export_run_dir(run_dir, out=None, *, force: bool = False) -> Path:
     run_dir = Path(run_dir)
     scenario, table = read_run(run_dir)
     run = json.loads((run_dir / RUN).read_text()) if (run_dir / RUN).is_file() else {}
+    meta = metadata_from_scenario(scenario, run)
     out = run_dir / OIFITS_NAME if out is None else Path(out)
-    return write_oifits(out, table, metadata_from_scenario(scenario, run), overwrite=force)
+    if resolve(out.parent) != resolve(run_dir):
+        return write_oifits(out, table, meta, overwrite=force)
+    # into the run directory: through its lock and manifest, as every output there (a
+    # file the manifest does not list would make the run look foreign to --force)
+    if out.exists() and (out.is_dir() or not force):
+        write_oifits(out, table, meta, overwrite=force)        # its refusal, nothing written
+    with staged_files(run_dir) as tmp:
+        write_oifits(tmp / out.name, table, meta)
+    return out
 
 
 def data_fit_setup(source, *, scenario=None, model=None, overrides=()):

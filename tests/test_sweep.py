@@ -194,6 +194,21 @@ def test_cli_sweep_bad_input_and_failed_cells(tmp_path, cluster, capsys):
     assert list(read_table(tmp_path / "b" / SWEEP_TABLE)["status"]) == ["ok", "error"]
 
 
+@pytest.mark.parametrize("make, field, words", [
+    (lambda p: (p / "out").write_text("x"), "--out", "not a directory"),
+    (lambda p: (p / "s.toml").write_bytes(b'name = "x"\ndescription = "caf\xe9"\n'),
+     "scenario", "UTF-8"),
+])
+def test_a_sweep_that_cannot_write_or_read_is_refused_before_any_cell(tmp_path, make,
+                                                                      field, words):
+    make(tmp_path)
+    scenario = tmp_path / "s.toml" if (tmp_path / "s.toml").exists() else "polaris-tactic"
+    # no scheduler given: a cell reached would start a local cluster; the refusal is first
+    with pytest.raises(ConfigError, match=words) as info:
+        run_sweep(scenario, ["campaign.nights=1,2"], tmp_path / "out", progress=False)
+    assert info.value.field == field
+
+
 # ------------------------------------------------------------------------ on a cluster
 
 def test_forecast_sweep_table_follows_the_noise_law(tmp_path):

@@ -18,12 +18,14 @@ from __future__ import annotations
 import os
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from iisim._version import __version__
 from iisim.errors import ConfigError
+from iisim.io.lock import locked
+from iisim.io.rundir import check_writable
+from iisim.scenario.load import read_source, read_text
 from iisim.scenario.sweep import DOS, SweepOptions
 from iisim.sweep.cell import run_cell
 from iisim.sweep.grid import Grid
@@ -46,23 +48,14 @@ class SweepResult:
 
 def scenario_source(scenario):
     """(what to send to workers, its name for the table): a preset name stays a name; a
-    TOML file is parsed here, so that workers on other machines need no shared file; a
-    dict is sent as it is."""
-    import iisim
-
+    TOML file is parsed here (:func:`iisim.scenario.load.read_source`), so that workers on
+    other machines need no shared file; a dict is sent as it is."""
     if isinstance(scenario, dict):
         return scenario, str(scenario.get("name", "scenario"))
-    text = str(scenario)
-    if text in iisim.list_presets():
-        return text, text
-    path = Path(text)
-    if not path.is_file():
-        raise ConfigError("scenario", text, "not a preset name or an existing TOML file; "
-                                            "presets: " + ", ".join(iisim.list_presets()))
-    try:
-        return tomllib.loads(path.read_text()), str(path)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("scenario", text, f"is not valid TOML ({exc})") from None
+    _, where = read_text(scenario)
+    if where.startswith("preset "):
+        return str(scenario), str(scenario)
+    return read_source(scenario), str(scenario)
 
 
 def sweep_settings(scenario, grid=None, *, do=None, targets=None, seed=None,
@@ -134,6 +127,18 @@ def run_sweep(scenario, grid, out_dir, *, do: str | None = None, targets=None,
     meta = {"iisim_sweep": 1, "iisim_version": __version__, "scenario": name,
             "overrides": list(overrides or ()), "do": do, "seed": int(seed),
             "grid": grid.describe(), "n_cells": len(grid)}
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError("--out", str(out_dir), "exists and is not a directory; give a "
+                          "directory for the sweep table")
+    check_writable(out_dir / SWEEP_TABLE)     # before any cluster starts or cell runs
+    with locked(out_dir):                     # one sweep at a time writes the table
+        return _sweep(out_dir, source, grid, do, seed, scheduler, n_workers, meta, progress,
+                      flush_s, figures)
+
+
+def _sweep(out_dir, source, grid, do, seed, scheduler, n_workers, meta, progress, flush_s,
+           figures):
     path = Path(out_dir) / SWEEP_TABLE
     cells = grid.cells(seed)
     done = {r["label"]: r for r in finished_rows(path, meta)}

@@ -185,3 +185,13 @@ def test_hour_angle_column_against_astropy_hadec(tactic):
     got = np.asarray(rows["hour_angle"])
     assert want.min() < 0 < want.max()
     np.testing.assert_allclose(got, want, atol=1e-4)
+
+
+@pytest.mark.parametrize("fixed", ['inference.fixed.norm=0.5', 'inference.fixed.u_ld=0.45',
+                                   'inference.fixed.R3=0.5'])
+def test_the_simulated_star_ignores_what_the_fit_fixes(tactic, fixed):
+    """``[inference.fixed]`` is an assumption of the fit, not a property of the star: the
+    simulated |V|^2 (pulsating and static) and the noise stay the scenario's star's."""
+    changed = sim("polaris-tactic", fixed)
+    for column in ("vis2_model", "vis2_static", "sigma"):
+        np.testing.assert_array_equal(changed[column], tactic[column])

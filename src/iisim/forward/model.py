@@ -540,8 +540,12 @@ class ForwardModel:
     def star_vis2(cls, scenario, t_mjd, baseline_m, static: bool = False,
                   aperture_pairs=None) -> np.ndarray:
         """|V|^2 (m,) of the scenario's star at (t, |uv|); ``static``: without pulsation;
-        ``aperture_pairs`` as :meth:`from_scenario`."""
+        ``aperture_pairs`` as :meth:`from_scenario`. The star's own values (what is
+        simulated), never the fit's ``inference.fixed``."""
         fixed = {f"R{j}": 0.0 for j in range(1, 2 * scenario.star.harmonics + 1)} \
             if static else None
-        return cls.from_scenario(scenario, t_mjd, baseline_m, free=(), fixed=fixed,
-                                 kind="pulsating", aperture_pairs=aperture_pairs).at_truth()
+        return cls.for_star(scenario.star, t_mjd, baseline_m, scenario.detector.wavelength_m,
+                            kind="pulsating", free=(), fixed=fixed,
+                            form=scenario.simulation.visibility,
+                            variance_m2=scenario_variance_m2(scenario, aperture_pairs)
+                            ).at_truth()

@@ -553,7 +553,7 @@ def end_to_end(scenario, table, seed=100):
         return ll
 
     static = compare.static_likelihood(like)
-    sprior = JointPrior.from_scenario(scenario, static.model.names)
+    sprior = JointPrior.for_model(static.model, scenario.inference.priors, scenario.star)
     rng_p, rng_s = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     out = {}
     for name, lik, pri, x0, n in (("pulsating", like, prior, fit0.theta, 4000),

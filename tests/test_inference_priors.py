@@ -5,6 +5,7 @@ import pytest
 from scipy import integrate
 
 from iisim.errors import ConfigError
+from iisim.forward.model import ForwardModel
 from iisim.inference.priors import JointPrior, LogUniform, Normal, Uniform
 from iisim.scenario.load import load_scenario
 from iisim.scenario.model import Prior
@@ -48,7 +49,10 @@ def test_outside_support_is_minus_inf():
 def test_defaults_and_configured():
     scenario = load_scenario("polaris-mace",
                              ["inference.free=[\"R\", \"R1\", \"R3\", \"P\", \"t0\", \"u_ld\"]"])
-    prior = JointPrior.from_scenario(scenario, ["R", "R1", "R3", "P", "t0", "u_ld", "norm"])
+    names = ("R", "R1", "R3", "P", "t0", "u_ld", "norm")
+    model = ForwardModel.from_scenario(scenario, np.array([60980.6]), np.array([10.0]),
+                                       free=names)
+    prior = JointPrior.for_model(model, scenario.inference.priors, scenario.star)
     d = prior.describe()
     assert d["R"] == {"kind": "uniform", "lower": 60.0, "upper": 120.0}   # preset
     assert d["R3"]["lower"] == pytest.approx(-0.3 * 87.02)                # default

@@ -193,13 +193,6 @@ class JointPrior:
             raise ValueError("one prior per parameter name is needed")
 
     @classmethod
-    def from_scenario(cls, scenario, names) -> "JointPrior":
-        configured = scenario.inference.priors
-        priors = [from_config(n, configured[n]) if n in configured
-                  else default_prior(n, scenario.star) for n in names]
-        return cls(names, priors)
-
-    @classmethod
     def for_model(cls, model, configured, star=None) -> "JointPrior":
         """Priors of ``model``'s free parameters: ``configured`` (name -> scenario
         :class:`~iisim.scenario.options.Prior`) where given, else :func:`default_prior`

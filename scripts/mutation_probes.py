@@ -606,8 +606,8 @@ PROBES = [
       "given[\"t0_mjd\"] = campaign.windows_mjd[0][0]",
       "given[\"t0_mjd\"] = campaign.windows_mjd[0][1]", SCEN),
     P("catalogue-window-key", "src/iisim/scenario/catalogued.py",
-      "if instrument.electronic_bandwidth_mhz is not None and \\",
-      "if instrument.electronic_bandwidth_mhz is None and \\", ("tests/test_catalogue_scenario.py",)),
+      "if instrument.electronic_bandwidth_mhz is not None:",
+      "if instrument.electronic_bandwidth_mhz is None:", ("tests/test_catalogue_scenario.py",)),
     P("catalogue-star-diameter-wavelength", "src/iisim/scenario/catalogued.py",
       "theta_mas, _, _ = star.uniform_disk_diameter(wavelength_nm)",
       "theta_mas, _, _ = star.uniform_disk_diameter(None)", ("tests/test_catalogue_scenario.py",)

@@ -23,8 +23,7 @@ period (annual aberration moves it by < 10 arcsec in a month), passed to
 Any catalogue facility is planned through its aperture set: telescope arrays, and the
 split dish of ``mace`` (panels facing the star, so its baselines keep their lengths).
 
-The free parameter is the mean radius R of a static uniform disk (its fractional error is
-that of the angular diameter), with the normalisation of the correlation free (the
+The free parameter is the angular diameter ``theta_ud_mas`` of a static uniform disk, with the normalisation of the correlation free (the
 ``marginalised-normalisation`` likelihood, as the published analyses fit it) or known.
 Every sigma scales as ``1/sqrt(t)``, so the time to reach a precision p is
 ``T (sigma_theta / (p theta))^2`` with T the observing time in the forecast's points.
@@ -245,7 +244,7 @@ def plan(facility, targets, from_date, to_date, *, telescopes=None, instrument=N
         else f"random whole-night loss, weather_seed {weather_seed}",
         "precision_requested": precision,
         "likelihood": options["inference"].likelihood,
-        "model": "iisim forecast of each target's scenario (static uniform disk, free R; "
+        "model": "iisim forecast of each target's scenario (static uniform disk, free theta_ud_mas; "
                  "the forward model and noise of iisim.forward)",
         "wall_s": _time.perf_counter() - t_start,
     })

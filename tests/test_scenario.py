@@ -149,6 +149,9 @@ BAD = [
      "'aperture-plane', 'ground'"),
     ("polaris-mace", "simulation.seed", -3, "simulation.seed", ">= 0"),
     ("polaris-mace", "inference.free", ["R", "Q"], "inference.free", "unknown parameter"),
+    # amplitudes are R1, R2, ...: R0 is no amplitude, and R01 would be a second name of R1
+    ("polaris-mace", "inference.free", ["R", "R0"], "inference.free", "unknown parameter"),
+    ("polaris-mace", "inference.free", ["R", "R01"], "inference.free", "unknown parameter"),
     ("polaris-mace", "inference.priors.R", {"kind": "uniform", "lower": 5.0, "upper": 1.0},
      "inference.priors.R.lower", "smaller than upper"),
     ("polaris-mace", "inference.priors.R", {"kind": "cauchy"}, "inference.priors.R.kind",

@@ -50,7 +50,7 @@ from iisim.physics.pulsation import radius as pulsation_radius
 from iisim.physics.visibility import first_null_baseline_m, vis2
 from iisim.scenario.options import MODEL_PARAMETERS, MODELS, is_model_parameter
 
-_AMPLITUDE = re.compile(r"^R(\d+)$")
+_AMPLITUDE = re.compile(r"^R([1-9]\d*)$")
 
 #: radians per milliarcsecond
 RAD_PER_MAS = np.pi / 180.0 / 3.6e6

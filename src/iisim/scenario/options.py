@@ -44,9 +44,11 @@ PRIOR_KINDS = ("uniform", "log-uniform", "normal")
 DYNESTY_BOUNDS = ("none", "single", "multi", "balls", "cubes")
 DYNESTY_SAMPLES = ("auto", "unif", "rwalk", "slice", "rslice")
 
-_PARAMETER = re.compile(r"^(R\d*|P|t0|u_ld|norm|theta_ud_mas|theta_ld_mas)$")
+# R, or an amplitude R<k> with k >= 1 written without leading zeros (R1, R12; not R0, R01)
+_R = r"R(?:[1-9]\d*)?"
+_PARAMETER = re.compile(rf"^({_R}|P|t0|u_ld|norm|theta_ud_mas|theta_ld_mas)$")
 # The parameters of each model (pulsating: R, R<k>, P, t0, u_ld, norm).
-_MODEL_PARAMETER = {"pulsating": re.compile(r"^(R\d*|P|t0|u_ld|norm)$"),
+_MODEL_PARAMETER = {"pulsating": re.compile(rf"^({_R}|P|t0|u_ld|norm)$"),
                     "ud": re.compile(r"^(theta_ud_mas|norm)$"),
                     "ld": re.compile(r"^(theta_ld_mas|u_ld|norm)$")}
 MODEL_PARAMETERS = {"pulsating": "R, R1, R2, ..., P, t0, u_ld, norm",
@@ -56,7 +58,7 @@ MODEL_PARAMETERS = {"pulsating": "R, R1, R2, ..., P, t0, u_ld, norm",
 def check_parameter_name(field_name: str, name) -> str:
     """A parameter name: R (mean radius), R1, R2, ... (amplitudes), P, t0, u_ld, norm,
     theta_ud_mas, theta_ld_mas (angular diameters)."""
-    if not isinstance(name, str) or not _PARAMETER.match(name) or name == "R0":
+    if not isinstance(name, str) or not _PARAMETER.match(name):
         raise ConfigError(field_name, name,
                           "unknown parameter; allowed: R (mean radius), R1, R2, R3, ... "
                           "(sine and cosine amplitude of harmonic 1, 2, ...), P (period), "
@@ -68,7 +70,7 @@ def check_parameter_name(field_name: str, name) -> str:
 
 def is_model_parameter(model: str, name: str) -> bool:
     """Whether ``name`` is a parameter of ``model`` (a key of :data:`DEFAULT_FREE`)."""
-    return bool(_MODEL_PARAMETER[model].match(name)) and name != "R0"
+    return bool(_MODEL_PARAMETER[model].match(name))
 
 
 @dataclass(frozen=True, kw_only=True)

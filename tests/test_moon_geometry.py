@@ -100,3 +100,16 @@ def test_proper_motion_against_vector_propagation(ra, dec, pm_ra, pm_dec):
     got_ra, got_dec = position_at_epoch(ra, dec, pm_ra, pm_dec, 51544.5 + 365.25 * years)
     assert got_dec == pytest.approx(want_dec, abs=2e-3 / 3600)
     assert (got_ra - want_ra) * np.cos(np.radians(want_dec)) == pytest.approx(0.0, abs=2e-3 / 3600)
+
+
+def test_the_noise_of_real_nights_uses_the_ephemeris_their_windows_came_from():
+    """One Sun and Moon computation per campaign: the noise's Moon (sky_terms) reads the
+    grid the nights were found on (cached), not a second one."""
+    from iisim.geometry import ephemeris
+    from iisim.inference import forecast
+    from iisim.scenario.load import load_scenario
+
+    ephemeris._sky_grid.cache_clear()
+    scenario = load_scenario("veritas-eps-ori", ["campaign.to_date=2027-01-04"])
+    assert forecast(scenario)["snr_total"] > 0
+    assert ephemeris._sky_grid.cache_info().misses == 1

@@ -34,6 +34,7 @@ from iisim.physics.background import (
     background_ratio, background_snr_factor, dark_sky_radiance, dark_sky_zenith_factor,
     moonlight_radiance, sky_photon_rate,
 )
+from iisim.scenario.campaign import GRID_STEP_MIN
 
 #: Finite-aperture changes of |V|^2 are quoted in percent only where the point model's
 #: |V|^2 is at least this (near a null the relative change is unbounded).
@@ -124,8 +125,12 @@ def sky_terms(scenario, points, transmission):
         return np.zeros(n), np.zeros(n), None
     lam = det.wavelength_m
     ra, dec = star.position_at(0.5 * (points.mjd.min() + points.mjd.max()))
+    camp = scenario.campaign
+    # real nights: the Sun and Moon of the grid their windows were found on (one ephemeris)
+    same_grid = dict(period=(camp.from_date, camp.to_date), step_min=GRID_STEP_MIN) \
+        if camp.is_date_range else {}
     moon = moon_circumstances(points.mjd, ra, dec, site.latitude_deg, site.longitude_deg,
-                              site.height_m)
+                              site.height_m, **same_grid)
     zenith = np.clip(90.0 - np.degrees(points.alt), 0.0, 90.0)
     b_mag, v_mag = site.zenith_sky_mag_arcsec2
     radiance = dark_sky_radiance(lam, b_mag, v_mag) * dark_sky_zenith_factor(

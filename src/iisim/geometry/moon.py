@@ -52,7 +52,7 @@ class MoonCircumstances:
 
 
 def moon_circumstances(mjd_utc, ra_deg, dec_deg, latitude_deg, longitude_deg, height_m, *,
-                       step_min=5.0, body_step_min=120.0):
+                       step_min=5.0, body_step_min=120.0, period=None):
     """Moon altitude, phase angle, illuminated fraction and separation from a target.
 
     The Sun and Moon are computed every ``body_step_min`` and splined onto a
@@ -72,6 +72,11 @@ def moon_circumstances(mjd_utc, ra_deg, dec_deg, latitude_deg, longitude_deg, he
         Site (geodetic; longitude east).
     step_min, body_step_min : float
         Fine and coarse time steps, minutes.
+    period : (from_date, to_date), optional
+        The nights of a grid already computed for these dates (a campaign's real nights,
+        :func:`~iisim.scenario.campaign.date_range_windows`, with its ``step_min``): that
+        grid is used (cached: no second ephemeris) and ``body_step_min`` is ignored.
+        Default: the nights of ``mjd_utc``, with ``body_step_min``.
 
     Returns
     -------
@@ -82,8 +87,13 @@ def moon_circumstances(mjd_utc, ra_deg, dec_deg, latitude_deg, longitude_deg, he
     # Night D runs from local mean noon of D (sky_grid's convention) to that of D + 1.
     day = np.floor(flat - 0.5 + float(longitude_deg) / 360.0)
     first, last = (_MJD_EPOCH + _dt.timedelta(days=int(d)) for d in (day.min(), day.max()))
-    grid = sky_grid(latitude_deg, longitude_deg, height_m, first, last, step_min=step_min,
-                    body_step_min=body_step_min)
+    if period is not None:
+        grid = sky_grid(latitude_deg, longitude_deg, height_m, *period, step_min=step_min)
+        if not (grid.mjd[0] <= flat.min() and flat.max() <= grid.mjd[-1]):
+            raise ValueError(f"times outside the period {period[0]} to {period[1]}")
+    else:
+        grid = sky_grid(latitude_deg, longitude_deg, height_m, first, last,
+                        step_min=step_min, body_step_min=body_step_min)
     ra_app, dec_app = apparent_places(ra_deg, dec_deg, grid.mjd_mid)
     on_grid = {
         "altitude_deg": grid.moon_alt_deg,

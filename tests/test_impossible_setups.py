@@ -90,6 +90,20 @@ def test_dates_outside_the_documented_range(year):
     assert "between 1962-01-01 and 2100-01-01" in str(err)
 
 
+@pytest.mark.parametrize("first, last", [("1961-12-20", "1962-01-05"),
+                                         ("2099-12-20", "2100-01-05"),
+                                         ("2101-01-01", "2101-01-03")])
+def test_real_nights_outside_the_range_are_refused_before_any_ephemeris(first, last):
+    """Refused by the dates as written, before astropy computes the Sun and Moon (which
+    would warn of dates outside ERFA's range)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        err = error(f"campaign.from_date={first}", f"campaign.to_date={last}",
+                    preset="veritas-eps-ori")
+    assert err.field == "campaign.from_date" and err.value == [first, last]
+    assert "between 1962-01-01 and 2100-01-01" in str(err)
+
+
 def test_dates_past_the_iers_tables_warn_once_with_the_accuracy(capsys):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")

@@ -31,8 +31,6 @@ Every sigma scales as ``1/sqrt(t)``, so the time to reach a precision p is
 
 from __future__ import annotations
 
-import datetime as _dt
-
 import time as _time
 from dataclasses import dataclass
 
@@ -44,14 +42,13 @@ from iisim.forward import points_from_hadec
 from iisim.geometry.ephemeris import parse_date
 from iisim.inference.forecast import forecast
 from iisim.physics.visibility import first_null_baseline_m
-from iisim.scenario.campaign import Campaign, date_range_windows, moon_rule
+from iisim.scenario.campaign import Campaign, date_range_windows
 from iisim.scenario.catalogued import star_values
 from iisim.scenario.load import facility_parts
 from iisim.scenario.model import Scenario
 from iisim.scenario.options import InferenceOptions, SimulationOptions
 from iisim.scenario.star import Star
 
-MJD_ZERO = _dt.date(1858, 11, 17)   # MJD 0
 
 __all__ = ["Plan", "plan"]
 
@@ -175,13 +172,12 @@ def plan(facility, targets, from_date, to_date, *, telescopes=None, instrument=N
                     moon_min_illumination=moon_min_illumination,
                     moon_min_separation_deg=moon_min_separation_deg,
                     weather_fraction=weather, weather_seed=weather_seed)
-    # The settings validate as a campaign would (named fields) before any ephemeris; the
-    # window is a placeholder on the first evening (the real ones come from the ephemeris).
-    first = float((parse_date(from_date, "--from") - MJD_ZERO).days)
-    template = Campaign(windows_mjd=((first, first + 1.0),), from_date=str(from_date),
-                        to_date=str(to_date), **settings)
-    rule = moon_rule(moon, moon_max_illumination, moon_min_illumination,
-                     moon_min_separation_deg)
+    # The settings and dates validate as a campaign would (named fields) before any
+    # ephemeris (the real windows come from the ephemeris).
+    parse_date(from_date, "--from")
+    parse_date(to_date, "--to")
+    template = Campaign.date_range_template(from_date, to_date, **settings)
+    rule = template.moon_rule()
     nights = date_range_windows(site, [s.ra_deg for s in targets],
                                 [s.dec_deg for s in targets], from_date, to_date,
                                 min_altitude_deg=min_altitude_deg, sun_limit_deg=sun_limit_deg,

@@ -59,6 +59,8 @@ __all__ = [
     "weather_hours",
 ]
 
+#: The date of MJD 0.
+MJD_EPOCH = _dt.date(1858, 11, 17)
 _BIG = 90.0   # margin (deg) standing for "this rule passes/fails regardless of geometry"
 
 

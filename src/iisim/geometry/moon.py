@@ -16,11 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from iisim.geometry.ephemeris import altitudes_deg, apparent_places, separations_deg, sky_grid
+from iisim.geometry.ephemeris import (
+    MJD_EPOCH, altitudes_deg, apparent_places, separations_deg, sky_grid,
+)
 
 __all__ = ["MoonCircumstances", "moon_circumstances"]
 
-_MJD_EPOCH = _dt.date(1858, 11, 17)
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,7 @@ def moon_circumstances(mjd_utc, ra_deg, dec_deg, latitude_deg, longitude_deg, he
     flat = np.atleast_1d(mjd).ravel()
     # Night D runs from local mean noon of D (sky_grid's convention) to that of D + 1.
     day = np.floor(flat - 0.5 + float(longitude_deg) / 360.0)
-    first, last = (_MJD_EPOCH + _dt.timedelta(days=int(d)) for d in (day.min(), day.max()))
+    first, last = (MJD_EPOCH + _dt.timedelta(days=int(d)) for d in (day.min(), day.max()))
     if period is not None:
         grid = sky_grid(latitude_deg, longitude_deg, height_m, *period, step_min=step_min)
         if not (grid.mjd[0] <= flat.min() and flat.max() <= grid.mjd[-1]):

@@ -186,8 +186,9 @@ class Campaign(Validated):
         lo, hi = DATE_RANGE_MJD
         if first < lo or last >= hi:
             key = self._date_key
-            raise ConfigError(self.field(key), self.nights_utc or self.start_utc or
-                              (first, last),
+            shown = [self.from_date, self.to_date] if self.is_date_range else \
+                self.nights_utc or self.start_utc or (first, last)
+            raise ConfigError(self.field(key), shown,
                               "campaign dates must lie between 1962-01-01 and 2100-01-01 "
                               "UTC (the range of Earth-orientation data and its "
                               "extrapolation)")
@@ -225,6 +226,21 @@ class Campaign(Validated):
     def hours(self) -> float:
         """Observing time in the windows (h), before the expected weather fraction."""
         return float(sum(e - s for s, e in self.windows_mjd) * 24.0)
+
+    @classmethod
+    def date_range_template(cls, from_date, to_date, **settings) -> "Campaign":
+        """A campaign of real nights checked before any ephemeris is computed: the
+        ``settings`` (``sun_limit_deg``, ``moon``, ``weather_fraction``, ...) as its fields
+        and the period from the evening of ``from_date`` to the morning after ``to_date``
+        (ISO dates) as one placeholder window, so that dates outside
+        :data:`DATE_RANGE_MJD` are refused by name. The real windows come from
+        :func:`date_range_windows` (with :meth:`moon_rule`)."""
+        from iisim.geometry.ephemeris import MJD_EPOCH, parse_date
+
+        first, last = (float((parse_date(d, f"campaign.{key}") - MJD_EPOCH).days)
+                       for d, key in ((from_date, "from_date"), (to_date, "to_date")))
+        return cls(windows_mjd=((first, last + 1.0),), from_date=str(from_date),
+                   to_date=str(to_date), **settings)
 
     def moon_rule(self):
         """The :class:`~iisim.geometry.ephemeris.MoonRule` of ``moon`` and its limits."""

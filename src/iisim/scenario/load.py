@@ -19,7 +19,7 @@ import tomli_w
 from iisim.errors import ConfigError
 from iisim.scenario.apertures import APERTURE_KINDS
 from iisim.scenario.campaign import (
-    DATE_RANGE_MIN_ALTITUDE_DEG, Campaign, date_range_windows, moon_rule,
+    DATE_RANGE_MIN_ALTITUDE_DEG, Campaign, date_range_windows,
 )
 from iisim.scenario.catalogued import detector_values, site_values, star_values
 from iisim.scenario.detector import WINDOW_KEYS, Detector
@@ -334,8 +334,9 @@ def _date_campaign(sec: Section, star_sec: Section, site: Site, facility) -> Cam
     settings["weather_fraction"] = _checked(Campaign, sec, "weather_fraction", default_weather)
     settings["min_altitude_deg"] = _checked(Campaign, sec, "min_altitude_deg",
                                             DATE_RANGE_MIN_ALTITUDE_DEG)
-    rule = moon_rule(settings["moon"], settings["moon_max_illumination"],
-                     settings["moon_min_illumination"], settings["moon_min_separation_deg"])
+    # every setting and the dates checked (by name) before the ephemeris is computed
+    rule = Campaign.date_range_template(dates["from_date"], dates["to_date"],
+                                        **settings).moon_rule()
     ra, dec = _position(star_sec)
     nights = date_range_windows(
         site, [ra], [dec], dates["from_date"], dates["to_date"],

@@ -112,13 +112,11 @@ def _infer(run_dir, args, *, force, accept_edited=False) -> None:
         raise
 
 
-DATA_SUFFIXES = (".fits", ".fit", ".oifits", ".csv", ".ecsv")
-
-
 def cmd_infer(args) -> int:
     from pathlib import Path
 
     from iisim.errors import DataError
+    from iisim.io.observations import DATA_SUFFIXES
 
     source = Path(args.run_dir)
     is_file = source.is_file() or source.suffix.lower() in DATA_SUFFIXES

@@ -6,13 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from iisim.errors import DataError
-from iisim.io.observations import is_observation_fits
+from iisim.io.observations import DATA_SUFFIXES, FITS_MAGIC, FITS_SUFFIXES, is_observation_fits
 from iisim.io.oifits import read_oifits
 from iisim.io.plaintable import read_plain_table
 
 __all__ = ["FITS_SUFFIXES", "read_data_file"]
 
-FITS_SUFFIXES = (".fits", ".oifits", ".fit", ".fts")
 
 
 def read_data_file(path, *, wavelength_m=None, target=None):
@@ -43,10 +42,10 @@ def read_data_file(path, *, wavelength_m=None, target=None):
     if not path.is_file():
         raise DataError(f"{path}: no such file")
     suffix = path.suffix.lower()
-    if suffix not in FITS_SUFFIXES + (".csv", ".ecsv"):
+    if suffix not in DATA_SUFFIXES:
         with path.open("rb") as handle:
             head = handle.read(80)
-        if head.startswith(b"SIMPLE  ="):
+        if head.startswith(FITS_MAGIC):
             suffix = ".fits"
         elif head.startswith(b"# %ECSV"):
             suffix = ".ecsv"

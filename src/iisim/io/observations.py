@@ -62,15 +62,23 @@ def table_format(n_rows: int, requested: str = "auto") -> str:
     return stored_format(n_rows)
 
 
+#: Suffixes of FITS files (observation tables and OIFITS), and of every data file iisim
+#: reads (``iisim infer FILE``: :mod:`iisim.io.datafile`).
+FITS_SUFFIXES = (".fits", ".oifits", ".fit", ".fts")
+DATA_SUFFIXES = FITS_SUFFIXES + (".csv", ".ecsv")
+#: How every FITS file begins.
+FITS_MAGIC = b"SIMPLE  ="
+
+
 def file_format(path) -> str:
     """"fits" or "ecsv" of an observation file, by its suffix (else its first bytes)."""
     path = Path(path)
-    if path.suffix.lower() in (".fits", ".fit", ".fts"):
+    if path.suffix.lower() in FITS_SUFFIXES:
         return "fits"
     if path.suffix.lower() == ".ecsv":
         return "ecsv"
     with open(path, "rb") as handle:
-        return "fits" if handle.read(9) == b"SIMPLE  =" else "ecsv"
+        return "fits" if handle.read(len(FITS_MAGIC)) == FITS_MAGIC else "ecsv"
 
 
 def find_observations(run_dir) -> Path:

@@ -98,8 +98,6 @@ def infer_run_dir(run_dir, *, force=False, progress=True, method=None,
     the data, scenario and sampler settings are unchanged.
     """
     from iisim.plots import inference as plots
-    from iisim.plots.fit import posterior_corner
-    from iisim.plots.output import save
 
     run_dir = Path(run_dir)
     with locked(resolve(run_dir)):
@@ -116,16 +114,8 @@ def infer_run_dir(run_dir, *, force=False, progress=True, method=None,
         summary["forecast"] = forecast(scenario)["parameters"]
         say(progress, f"writing {POSTERIOR}, {SUMMARY} and figures to {run_dir}")
         with staged_files(run_dir) as tmp:
-            result.to_table().write(tmp / POSTERIOR, format="ascii.ecsv", overwrite=True)
-            write_json(tmp / SUMMARY, summary)
-            figures = {
-                "corner": posterior_corner(result),
-                "posterior_predictive": plots.posterior_predictive_plot(result, table),
-            }
-            if result.model.kind == "pulsating":  # the disk models have no R(t)
-                figures["radius_curve"] = plots.radius_curve_plot(result)
-            for name, fig in figures.items():
-                save(fig, tmp, name, formats=("png", "pdf"))
+            _write_fit(tmp, result, summary, "posterior_predictive",
+                       lambda: plots.posterior_predictive_plot(result, table))
         from iisim.inference.samplers.nested import remove_checkpoint
 
         for path in (checkpoint, Path(f"{checkpoint}.static")):
@@ -263,9 +253,7 @@ def infer_to_dir(table, scenario, options, out_dir, *, force=False, progress=Tru
     """
     import numpy as np
 
-    from iisim.plots import inference as plots
-    from iisim.plots.fit import posterior_corner, vis2_baseline_plot
-    from iisim.plots.output import save
+    from iisim.plots.fit import vis2_baseline_plot
 
     check_replaceable(resolve(out_dir), force, SUMMARY)
     check_infer_memory(len(table))
@@ -284,16 +272,28 @@ def infer_to_dir(table, scenario, options, out_dir, *, force=False, progress=Tru
     }
     say(progress, f"writing {POSTERIOR}, {SUMMARY} and figures to {out_dir}")
     with staged_directory(out_dir, force=force, marker=SUMMARY) as tmp:
-        result.to_table().write(tmp / POSTERIOR, format="ascii.ecsv")
-        write_json(tmp / SUMMARY, summary)
         write_observations(table, tmp / FILE_NAMES[choose_format(len(table))])
-        figures = {"corner": posterior_corner(result),
-                   "vis2_baseline": vis2_baseline_plot(result, table)}
-        if result.model.kind == "pulsating":
-            figures["radius_curve"] = plots.radius_curve_plot(result)
-        for name, fig in figures.items():
-            save(fig, tmp, name, formats=("png", "pdf"))
+        _write_fit(tmp, result, summary, "vis2_baseline",
+                   lambda: vis2_baseline_plot(result, table))
     return result
+
+
+def _write_fit(tmp, result, summary, data_name, data_figure) -> None:
+    """A fit's outputs into the staging directory ``tmp``: ``posterior.ecsv``,
+    ``summary.json`` and the figures (.png and .pdf) corner, ``data_name`` (drawn by
+    ``data_figure()``) and, for the pulsating model, radius_curve (the disk models have
+    no R(t))."""
+    from iisim.plots import inference as plots
+    from iisim.plots.fit import posterior_corner
+    from iisim.plots.output import save
+
+    result.to_table().write(tmp / POSTERIOR, format="ascii.ecsv", overwrite=True)
+    write_json(tmp / SUMMARY, summary)
+    figures = {"corner": posterior_corner(result), data_name: data_figure()}
+    if result.model.kind == "pulsating":
+        figures["radius_curve"] = plots.radius_curve_plot(result)
+    for name, fig in figures.items():
+        save(fig, tmp, name, formats=("png", "pdf"))
 
 
 def infer_data(source, out_dir, *, scenario=None, model=None, overrides=(), force=False,

@@ -175,7 +175,7 @@ def test_a_second_run_on_the_same_out_is_refused_while_the_first_works(capsys, t
         first.send_signal(signal.SIGCONT)
         _, err = first.communicate(timeout=60)
     # SIGTERM is handled like Ctrl-C: staging removed, lock released, exit 143 (130)
-    assert first.returncode == status and "Traceback" not in err
+    assert first.returncode == status and "Traceback" not in err, err
     assert f"iisim: {word}" in err and f"nothing was written to {out}" in err
     assert not out.exists() and hidden(tmp_path) == []
 

@@ -46,9 +46,11 @@ class Deferral:
 
     def deliver(self):
         """Restore the handlers and deliver the held signal now (if any)."""
-        pending, self.pending = self.pending, None
         previous = dict(self._previous)
         self._restore()
+        # read only now: a signal that came while the handlers were being restored was
+        # still held (and would be lost if the pending one had been read first)
+        pending, self.pending = self.pending, None
         if pending is not None:
             _deliver(pending, previous.get(pending, signal.SIG_DFL))
 

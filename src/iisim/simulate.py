@@ -23,12 +23,10 @@ from __future__ import annotations
 import numpy as np
 from astropy import units as u
 from astropy.table import Table
-from astropy.time import Time
 
 from iisim._version import __version__
 from iisim.forward import ForwardModel, campaign_points, photon_flux
 from iisim.forward.noise import budget_summary, noise_budget
-from iisim.geometry.sky import offline_iers
 from iisim.physics import snr
 from iisim.scenario.model import Scenario
 
@@ -47,7 +45,7 @@ def simulate(scenario: Scenario, seed: int | None = None, progress=None) -> Tabl
     star, det = scenario.star, scenario.detector
     nt, npairs = points.n_times, points.n_pairs
     names = np.array(points.names)
-    mjd, pair, uvw, uv_m = points.flat_mjd, points.flat_pair, points.flat_uvw, points.flat_uv_m
+    mjd, pair, uv_m = points.flat_mjd, points.flat_pair, points.flat_uv_m
     ap_pairs = points.pairs[pair]
     model = ForwardModel.star_vis2(scenario, mjd, uv_m, aperture_pairs=ap_pairs)
     static = ForwardModel.star_vis2(scenario, mjd, uv_m, static=True, aperture_pairs=ap_pairs)
@@ -60,20 +58,8 @@ def simulate(scenario: Scenario, seed: int | None = None, progress=None) -> Tabl
     rng = np.random.default_rng(seed)
     measured = model + sigma * rng.standard_normal(model.shape)
 
-    with offline_iers():   # quiet about dates past the leap-second table
-        iso = Time(points.mjd, format="mjd", scale="utc").isot
     ha_hours = (np.degrees(points.hour_angle) / 15.0 + 12.0) % 24.0 - 12.0
-    table = Table()
-    table["time_utc"] = points.per_point(iso)
-    table["mjd"] = mjd * u.day
-    table["night"] = points.per_point(points.night)
-    table["baseline"] = names[pair]
-    table["ap_i"] = points.pairs[pair, 0]
-    table["ap_j"] = points.pairs[pair, 1]
-    table["u"] = uvw[:, 0] * u.m
-    table["v"] = uvw[:, 1] * u.m
-    table["w"] = uvw[:, 2] * u.m
-    table["uv_dist"] = uv_m * u.m
+    table = points.geometry_table()
     table["hour_angle"] = points.per_point(ha_hours) * u.hourangle
     table["altitude"] = points.per_point(np.degrees(points.alt)) * u.deg
     table["azimuth"] = points.per_point(np.degrees(points.az)) * u.deg

@@ -85,6 +85,30 @@ class CampaignPoints:
         uvw = self.flat_uvw
         return np.hypot(uvw[:, 0], uvw[:, 1])
 
+    def geometry_table(self):
+        """The observation table's geometry columns, one row per point: time_utc, mjd,
+        night, baseline, ap_i, ap_j, u, v, w, uv_dist (with units); the simulation adds
+        the pointing, model and noise columns (:func:`iisim.simulate.simulate`)."""
+        from astropy import units as u
+        from astropy.table import Table
+        from astropy.time import Time
+
+        from iisim.geometry.sky import offline_iers
+
+        with offline_iers():   # quiet about dates past the leap-second table
+            iso = Time(self.mjd, format="mjd", scale="utc").isot
+        pair, uvw = self.flat_pair, self.flat_uvw
+        table = Table()
+        table["time_utc"] = self.per_point(iso)
+        table["mjd"] = self.flat_mjd * u.day
+        table["night"] = self.per_point(self.night)
+        table["baseline"] = np.array(self.names)[pair]
+        table["ap_i"] = self.pairs[pair, 0]
+        table["ap_j"] = self.pairs[pair, 1]
+        table["u"], table["v"], table["w"] = (uvw[:, i] * u.m for i in range(3))
+        table["uv_dist"] = self.flat_uv_m * u.m
+        return table
+
 
 def _hadec_in_blocks(ra_deg, dec_deg, site, mjd, progress=None):
     """apparent_hadec of ``mjd``, one call per :data:`BLOCK_DAYS` block of time."""

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 
 import numpy as np
-from astropy import units as u
 from astropy.table import Table
 from astropy.time import Time
 from matplotlib import dates as mdates
@@ -119,16 +118,7 @@ def altitude_night(plan, night=None, n_targets=6, ax=None):
 
 def _points_table(scenario, points) -> Table:
     """The columns of a simulated table that the (u, v) figures read, noise-free."""
-    table = Table()
-    table["time_utc"] = points.per_point(Time(points.mjd, format="mjd", scale="utc").isot)
-    table["mjd"] = points.flat_mjd * u.day
-    table["night"] = points.per_point(points.night)
-    table["baseline"] = np.array(points.names)[points.flat_pair]
-    table["ap_i"] = points.pairs[points.flat_pair, 0]
-    table["ap_j"] = points.pairs[points.flat_pair, 1]
-    uvw = points.flat_uvw
-    table["u"], table["v"], table["w"] = (uvw[:, i] * u.m for i in range(3))
-    table["uv_dist"] = points.flat_uv_m * u.m
+    table = points.geometry_table()
     table.meta.update(scenario=scenario.name, wavelength_m=scenario.detector.wavelength_m,
                       visibility=scenario.simulation.visibility)
     return table

@@ -329,8 +329,8 @@ PROBES = [
       "ra, dec0 = star.position_at(mjd.min() - 36525.0)", BUDGET),
 
     # ---------------------------------------------------------------- forward model
-    P("mas-per-rad", F_MODEL, "RAD_PER_MAS = np.pi / 180.0 / 3.6e6",
-      "RAD_PER_MAS = np.pi / 180.0 / 3.6e5", FWD + ("tests/test_inference_models.py",)),
+    P("mas-per-rad", "src/iisim/physics/photometry.py", "MAS_PER_RAD = 180.0 / np.pi * 3600e3",
+      "MAS_PER_RAD = 180.0 / np.pi * 3600e2", FWD + ("tests/test_inference_models.py",)),
     P("model-diameter", F_MODEL, "return 2.0 * self.radius(theta, t_mjd) / self.distance_ls",
       "return self.radius(theta, t_mjd) / self.distance_ls", FWD),
     P("model-norm", F_MODEL, "v2 = p[\"norm\"] * disk_vis2(", "v2 = 1.0 * disk_vis2(", FWD + LIK),
@@ -594,8 +594,10 @@ PROBES = [
       "measured = model + sigma * rng.standard_normal(model.shape)",
       "measured = model + 0.9 * sigma * rng.standard_normal(model.shape)",
       ("tests/test_simulate.py",)),
-    P("simulate-v-column", "src/iisim/simulate.py", "table[\"v\"] = uvw[:, 1] * u.m",
-      "table[\"v\"] = uvw[:, 2] * u.m", ("tests/test_simulate.py", "tests/test_plots_simulation.py")),
+    P("simulate-v-column", "src/iisim/forward/points.py",
+      "table[\"u\"], table[\"v\"], table[\"w\"] = (uvw[:, i] * u.m for i in range(3))",
+      "table[\"u\"], table[\"v\"], table[\"w\"] = (uvw[:, i] * u.m for i in (0, 2, 1))",
+      ("tests/test_simulate.py", "tests/test_plots_simulation.py")),
     P("simulate-hour-angle", "src/iisim/simulate.py",
       "ha_hours = (np.degrees(points.hour_angle) / 15.0 + 12.0) % 24.0 - 12.0",
       "ha_hours = (np.degrees(points.hour_angle) / 15.0 + 12.0) % 24.0", ("tests/test_simulate.py",)),

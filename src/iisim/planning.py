@@ -41,6 +41,7 @@ from iisim.errors import ConfigError
 from iisim.forward import points_from_hadec
 from iisim.geometry.ephemeris import parse_date
 from iisim.inference.forecast import forecast
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.physics.visibility import first_null_baseline_m
 from iisim.scenario.campaign import Campaign, date_range_windows
 from iisim.scenario.catalogued import star_values
@@ -52,7 +53,6 @@ from iisim.scenario.star import Star
 
 __all__ = ["Plan", "plan"]
 
-_MAS = np.pi / 180.0 / 3600e3
 _LOBE_BINS = 20
 
 
@@ -199,7 +199,7 @@ def plan(facility, targets, from_date, to_date, *, telescopes=None, instrument=N
                "teff_k": star.teff_k, "theta_mas": theta_mas,
                "theta_source": "estimate" if theta_source.startswith("estimate")
                else "published",
-               "first_null_m": float(first_null_baseline_m(wavelength, theta_mas * _MAS))}
+               "first_null_m": float(first_null_baseline_m(wavelength, theta_mas / MAS_PER_RAD))}
         windows, window_nights = nights.windows(k)
         scenario = _target_scenario(star, windows, window_nights, template, dates, site,
                                     apertures, detector, options, fac.title)

@@ -28,9 +28,9 @@ from iisim._version import __version__
 from iisim.forward import ForwardModel, campaign_points, photon_flux
 from iisim.forward.noise import budget_summary, noise_budget
 from iisim.physics import snr
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.scenario.model import Scenario
 
-RAD_TO_MAS = 180.0 / np.pi * 3600e3
 
 
 def simulate(scenario: Scenario, seed: int | None = None, progress=None) -> Table:
@@ -63,7 +63,7 @@ def simulate(scenario: Scenario, seed: int | None = None, progress=None) -> Tabl
     table["hour_angle"] = points.per_point(ha_hours) * u.hourangle
     table["altitude"] = points.per_point(np.degrees(points.alt)) * u.deg
     table["azimuth"] = points.per_point(np.degrees(points.az)) * u.deg
-    table["theta_mas"] = star.angular_diameter_rad(mjd) * RAD_TO_MAS * u.mas
+    table["theta_mas"] = star.angular_diameter_rad(mjd) * MAS_PER_RAD * u.mas
     table["vis2_model"] = model
     table["vis2_static"] = static
     table["vis2"] = measured

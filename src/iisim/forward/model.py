@@ -46,14 +46,13 @@ import numpy as np
 
 from iisim.errors import ConfigError, DataError
 from iisim.physics.apertures import Aperture, finite_aperture_vis2
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.physics.pulsation import radius as pulsation_radius
 from iisim.physics.visibility import first_null_baseline_m, vis2
 from iisim.scenario.options import MODEL_PARAMETERS, MODELS, is_model_parameter
 
 _AMPLITUDE = re.compile(r"^R([1-9]\d*)$")
 
-#: radians per milliarcsecond
-RAD_PER_MAS = np.pi / 180.0 / 3.6e6
 #: The angular-diameter parameter (mas) of each static disk model.
 DIAMETERS = {"ud": "theta_ud_mas", "ld": "theta_ld_mas"}
 
@@ -131,7 +130,7 @@ def disk_truth_values(star, kind: str, t_mjd) -> dict:
     """Scenario value of every parameter of the static disk model ``kind`` ("ud", "ld"):
     the star's angular diameter 2 R(t) / D (mas) averaged over the data times ``t_mjd``,
     its limb darkening (0 for the uniform disk) and norm = 1."""
-    theta = np.mean(star.angular_diameter_rad(np.asarray(t_mjd, dtype=float))) / RAD_PER_MAS
+    theta = np.mean(star.angular_diameter_rad(np.asarray(t_mjd, dtype=float))) * MAS_PER_RAD
     u_ld = star.limb_darkening if kind == "ld" else 0.0
     return {DIAMETERS[kind]: float(theta), "u_ld": float(u_ld), "norm": 1.0}
 
@@ -167,7 +166,7 @@ def first_null_diameter_mas(spatial_frequency):
     # first_null_baseline_m(lambda, theta) = (j11 / pi) lambda / theta: at unit lambda and
     # theta = rho it is (j11 / pi) / rho
     return first_null_baseline_m(1.0, np.asarray(spatial_frequency, dtype=float)) \
-        / RAD_PER_MAS
+        * MAS_PER_RAD
 
 
 def disk_vis2(baseline_m, wavelength_m, diameter_rad, u_ld=0.0, *, form="normalised",
@@ -478,7 +477,7 @@ class ForwardModel:
         theta, p = self._columns(theta)
         m = self.t_mjd.size if t_mjd is None else np.size(t_mjd)
         diameter = np.broadcast_to(p[self.diameter_name], (len(theta), 1))
-        return np.broadcast_to(diameter * RAD_PER_MAS, (len(theta), m))
+        return np.broadcast_to(diameter / MAS_PER_RAD, (len(theta), m))
 
     def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray]:
         """(model |V|^2, angular diameter theta_D(t) in rad), both (n, m). Rows must be

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.plots import style
 from iisim.plots.output import close, new_figure
 from iisim.plots.tables import (
@@ -191,7 +192,7 @@ def radius_curve_plot(result, ax=None, n_grid=1500, n_draws=400, seed=0):
     s = style.R_SUN_LS
     right = ax.secondary_yaxis("right", functions=(lambda r: r / s, lambda r: r * s))
     right.set_ylabel(r"R(t) [$R_\odot$]")
-    theta_mas = 2.0 * float(np.mean(p50)) / model.distance_ls * style.RAD_TO_MAS
+    theta_mas = 2.0 * float(np.mean(p50)) / model.distance_ls * MAS_PER_RAD
     ax.set_title(f"stellar radius over the campaign (mean angular diameter "
                  f"{theta_mas:.3f} mas)")
     ax.grid(alpha=0.3)

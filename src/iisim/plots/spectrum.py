@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from iisim.physics.flux import photon_flux_density, photon_flux_in_band
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.plots import style
 from iisim.plots.output import axes_or_new
 
@@ -37,7 +38,7 @@ def flux_spectrum(scenario, ax=None, wavelength_range_nm=None):
     pol = det.polarisations
     pol_text = "one polarisation" if pol == 1 else "two polarisations"
     phi = photon_flux_density(lam * 1e-9, star.temperature_k, star.theta_radius_rad, pol)
-    theta_mas = 2.0 * star.theta_radius_rad * style.RAD_TO_MAS
+    theta_mas = 2.0 * star.theta_radius_rad * MAS_PER_RAD
     ax.plot(lam, phi, color="tab:orange", lw=2,
             label=(f"blackbody T = {star.temperature_k:.0f} K, "
                    f"$\\theta_D$ = {theta_mas:.2f} mas ({pol_text})"))

@@ -13,7 +13,6 @@ from matplotlib import colormaps
 
 DPI = 150                  # every figure, on screen and in files
 V2_LABEL = r"$|V|^2$"
-RAD_TO_MAS = 180.0 / np.pi * 3600e3                                   # angle shown in mas
 R_SUN_LS = float((constants.R_sun / constants.c).to_value(units.s))   # IAU nominal, 2.3206 ls
 SINGLE = (6.4, 4.8)        # one panel (inches)
 DOUBLE = (12.8, 5.2)       # two panels side by side

@@ -10,6 +10,7 @@ from matplotlib import colormaps, patheffects
 from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 
+from iisim.physics.photometry import MAS_PER_RAD
 from iisim.physics.visibility import vis2 as vis2_function
 from iisim.plots import style
 from iisim.plots.output import axes_or_new
@@ -96,7 +97,7 @@ def vis2_map(scenario, table, night=0, ax=None, *, baselines=None, n_pixels=401)
     ld = f", limb darkening u = {star.limb_darkening:g}" if star.limb_darkening else ""
     lit = ", paper-literal eq. 5" if form != "normalised" else ""
     ax.set_title(f"{star.name} ({title_name(table)}), night {night + 1}: "
-                 f"$\\theta_D$ = {theta * style.RAD_TO_MAS:.3f} mas{ld}{lit}", fontsize="medium")
+                 f"$\\theta_D$ = {theta * MAS_PER_RAD:.3f} mas{ld}{lit}", fontsize="medium")
     handles, _ = ax.get_legend_handles_labels()
     handles.append(conjugate_legend_handle(lw=2.0, ls=(0, (1, 3))))
     ax.legend(handles=handles, loc="upper right", fontsize="x-small", framealpha=0.85)

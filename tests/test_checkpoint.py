@@ -117,9 +117,8 @@ def test_ctrl_c_during_nested_sampling_then_a_changed_prior(capsys, tmp_path):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < deadline
         time.sleep(0.05)
-    proc.send_signal(signal.SIGSTOP)   # held in the middle of sampling, whatever the speed
-    proc.send_signal(signal.SIGINT)    # delivered when it continues
-    proc.send_signal(signal.SIGCONT)
+    time.sleep(1.0)      # in the middle of sampling (a Ctrl-C while the first live points
+    proc.send_signal(signal.SIGINT)    # are drawn waits for the first iteration)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1

@@ -163,16 +163,15 @@ def test_a_second_run_on_the_same_out_is_refused_while_the_first_works(capsys, t
     first = _slow_simulation(tmp_path, out)
     try:
         _wait_for_partial(out, first)
-        # held mid-write (SIGSTOP) so that it cannot finish before the signal, however
-        # fast the machine; the lock stays held while it is stopped
-        first.send_signal(signal.SIGSTOP)
+        # (not held with SIGSTOP: after SIGCONT the pending signal may be taken by one of
+        # numpy's BLAS threads, and CPython 3.11 then does not run the handler until the
+        # main thread next switches threads: never, in this single-threaded write)
         code, _, err = run(capsys, "simulate", "polaris-tactic", "--out", out, *TINY)
         assert code == 2 and f"iisim process {first.pid}" in err and ".run.lock" in err
         code, _, err = run(capsys, "infer", out, "--quiet")
         assert code == 2 and f"iisim process {first.pid}" in err
     finally:
-        first.send_signal(signum)              # pending until the process continues
-        first.send_signal(signal.SIGCONT)
+        first.send_signal(signum)
         _, err = first.communicate(timeout=60)
     # SIGTERM is handled like Ctrl-C: staging removed, lock released, exit 143 (130)
     assert first.returncode == status and "Traceback" not in err, err

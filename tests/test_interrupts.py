@@ -34,3 +34,66 @@ def test_a_signal_while_the_handlers_are_restored_is_delivered_not_lost(received
 
         held._restore = restore_as_a_signal_comes
     assert received == [signal.SIGTERM]
+
+
+CHILD = """
+import signal, sys, time
+import iisim
+import numpy as np
+import scipy.linalg
+np.ones((300, 300)) @ np.ones((300, 300))        # the BLAS thread pools at work
+scipy.linalg.inv(2.0 * np.eye(300))
+signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(99))
+print("ready", flush=True)
+start = time.monotonic()
+while time.monotonic() - start < 5.0:          # pure Python, as iisim's table writer
+    sum(range(1000))
+"""
+
+
+def test_a_signal_after_ctrl_z_and_fg_reaches_the_handler():
+    """Stopped and continued, a process hands its pending signal to whichever thread
+    runs first; one of the BLAS threads would take it (and CPython 3.11 would not run the
+    handler until the main thread next looks), had iisim's import not blocked it there."""
+    import subprocess
+    import sys
+    import time
+
+    for _ in range(4):
+        proc = subprocess.Popen([sys.executable, "-c", CHILD], stdout=subprocess.PIPE,
+                                text=True)
+        assert proc.stdout.readline() == "ready\n"
+        proc.send_signal(signal.SIGSTOP)
+        time.sleep(0.1)
+        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(signal.SIGCONT)
+        assert proc.wait(timeout=30) == 99            # the handler ran, not the loop's end
+
+
+def test_a_signal_whose_exception_was_swallowed_is_raised_at_the_next_safe_point():
+    from iisim.interrupts import (Terminated, forget_signals, honour_signals,
+                                  raise_interrupted, raise_terminated)
+
+    honour_signals()                          # nothing remembered: nothing happens
+    for handler, kind in ((raise_terminated, Terminated), (raise_interrupted,
+                                                           KeyboardInterrupt)):
+        try:                                  # as C code that clears errors would do
+            handler(signal.SIGTERM if kind is Terminated else signal.SIGINT, None)
+        except BaseException:
+            pass
+        with pytest.raises(kind):
+            honour_signals()
+        honour_signals()                      # raised once, then forgotten
+    try:
+        raise_terminated(signal.SIGTERM, None)
+    except Terminated:
+        forget_signals()                      # dealt with (the CLI's clean exit)
+    honour_signals()
+
+
+def test_the_command_line_handlers_are_its_own_and_leave_with_it(capsys):
+    from iisim.cli import main
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    assert main(["presets"]) == 0
+    assert {s: signal.getsignal(s) for s in before} == before

@@ -8,10 +8,13 @@ Quick use::
     result = iisim.infer(table, scenario)                 # posteriors, ln Z, Cramer-Rao
 """
 
-from iisim._version import __version__
-from iisim.errors import ConfigError, DataError, IisimError
-from iisim.scenario.load import list_presets, load_scenario
-from iisim.simulate import simulate
+from iisim.interrupts import signals_kept_for_this_thread
+
+with signals_kept_for_this_thread():   # the BLAS threads started here leave Ctrl-C to us
+    from iisim._version import __version__
+    from iisim.errors import ConfigError, DataError, IisimError
+    from iisim.scenario.load import list_presets, load_scenario
+    from iisim.simulate import simulate
 
 
 def infer(observations, scenario=None, **kwargs):

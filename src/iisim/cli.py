@@ -17,7 +17,7 @@ import warnings
 
 from iisim._version import __version__
 from iisim.errors import ConfigError, IisimError, IisimWarning
-from iisim.interrupts import raise_terminated
+from iisim.interrupts import forget_signals, raise_interrupted, raise_terminated
 
 
 def _progress(msg: str) -> None:
@@ -579,7 +579,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 @contextlib.contextmanager
 def _cli_environment():
-    """SIGTERM raises Terminated and iisim's warnings are one line, for the command only."""
+    """SIGTERM raises Terminated, SIGINT KeyboardInterrupt (both remembered for
+    :func:`iisim.interrupts.honour_signals`), and iisim's warnings are one line, for the
+    command only."""
     import threading
 
     shown = warnings.showwarning
@@ -591,9 +593,13 @@ def _cli_environment():
             shown(message, category, filename, lineno, file, line)
 
     main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.getsignal(signal.SIGTERM) if main_thread else None
+    handlers = {signal.SIGTERM: raise_terminated, signal.SIGINT: raise_interrupted}
+    previous = {s: signal.getsignal(s) for s in handlers} if main_thread else {}
     if main_thread:
-        signal.signal(signal.SIGTERM, raise_terminated)
+        forget_signals()
+        for signum, handler in handlers.items():
+            if previous[signum] != signal.SIG_IGN:   # a signal ignored (nohup ...) stays so
+                signal.signal(signum, handler)
     try:
         with warnings.catch_warnings():
             warnings.showwarning = show
@@ -603,8 +609,9 @@ def _cli_environment():
             warnings.filterwarnings("ignore", message=".*dubious year.*")
             yield
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+        forget_signals()
 
 
 def main(argv=None) -> int:

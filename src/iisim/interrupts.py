@@ -21,15 +21,65 @@ import threading
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+@contextlib.contextmanager
+def signals_kept_for_this_thread():
+    """SIGINT and SIGTERM blocked in this thread for the block, so that the threads
+    started inside it (numpy's and scipy's BLAS pools, at import) inherit the block and
+    the kernel gives those signals to this thread. CPython 3.11 runs a Python signal
+    handler only when the main thread next checks for it; a signal taken by a BLAS thread
+    (as after Ctrl-Z and ``fg``, or a batch job suspended and resumed) could otherwise
+    wait until the run ends. A signal that comes during the block is delivered at its
+    end. No effect where ``pthread_sigmask`` does not exist."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 class Terminated(KeyboardInterrupt):
     """SIGTERM received (exit status 128 + 15 = 143)."""
 
     exit_status = 143
 
 
+_caught = None   # the last signal iisim's handlers raised for (see honour_signals)
+
+
 def raise_terminated(signum, frame):
     """A SIGTERM handler: raise :class:`Terminated` in the main thread."""
+    global _caught
+    _caught = signum
     raise Terminated()
+
+
+def raise_interrupted(signum, frame):
+    """A SIGINT handler: raise KeyboardInterrupt, as Python's own does (and remember it)."""
+    global _caught
+    _caught = signum
+    raise KeyboardInterrupt()
+
+
+def honour_signals() -> None:
+    """At a safe point of a long loop: raise again a Ctrl-C or SIGTERM whose handler ran
+    but whose exception never arrived. A handler's exception is raised wherever the main
+    thread is, and C code that clears errors (numpy looking up an attribute of an astropy
+    column, say) can swallow it: measured, one SIGINT or SIGTERM in three was lost in the
+    middle of a long ECSV write. Only iisim's command line installs the handlers that
+    remember; elsewhere this does nothing."""
+    global _caught
+    if _caught is not None:
+        signum, _caught = _caught, None
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def forget_signals() -> None:
+    """The signal remembered for :func:`honour_signals` has been dealt with."""
+    global _caught
+    _caught = None
 
 
 class Deferral:

@@ -37,6 +37,7 @@ from astropy.table import Table
 from iisim.budget import stored_format
 from iisim.errors import ConfigError, DataError
 from iisim.inference.data import check_observations
+from iisim.interrupts import honour_signals
 from iisim.io.rundir import json_default
 from iisim.scenario.options import TABLE_FORMATS
 
@@ -139,6 +140,7 @@ def write_observations(table: Table, path, progress=None) -> None:
             lines = text.split("\n")
             body = next(i for i, line in enumerate(lines) if not line.startswith("#")) + 1
             out.write("\n".join(lines[body:]))
+            honour_signals()
             if progress is not None:
                 progress(min(start + WRITE_CHUNK_ROWS, n) / n)
 
@@ -217,6 +219,7 @@ def _write_fits(table: Table, path, progress=None) -> None:
                 values = np.asarray(table[name][rows])
                 chunk[name] = values if encode is None else encode(values)
             out.write(chunk.tobytes())
+            honour_signals()
             if progress is not None:
                 progress(rows.stop / n)
         _pad(out, n * record.itemsize)

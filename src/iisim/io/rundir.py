@@ -44,7 +44,7 @@ import numpy as np
 
 from iisim._version import __version__
 from iisim.errors import ConfigError, DataError, IisimWarning
-from iisim.interrupts import deferred_signals
+from iisim.interrupts import deferred_signals, honour_signals
 from iisim.io import manifest
 from iisim.io.lock import PARTIAL_TAG, locked, remove_stale_partials
 
@@ -141,7 +141,9 @@ def _seal(tmp: Path, marker: str) -> None:
 
 
 def _swap_into_place(tmp: Path, out: Path) -> None:
-    """Replace ``out`` by the complete ``tmp``; not cut by Ctrl-C or SIGTERM."""
+    """Replace ``out`` by the complete ``tmp``; not cut by Ctrl-C or SIGTERM (one that
+    came before and was lost stops it here: :func:`~iisim.interrupts.honour_signals`)."""
+    honour_signals()
     with deferred_signals():
         (tmp / PARTIAL_TAG).unlink()
         if not out.exists():
@@ -195,6 +197,7 @@ def staged_files(run_dir, marker: str = RUN):
                 content["manifest"]["files"].update(manifest.build(tmp, marker, new)["files"])
                 write_json(tmp / marker, content)
                 new.append(marker)   # last: the manifest arrives with the files it lists
+            honour_signals()
             with deferred_signals():
                 for rel in new:
                     target = run_dir / rel

@@ -96,6 +96,15 @@ ALIASES = {("star", "ra"): "ra_deg", ("star", "ra_deg"): "ra",
            ("star", "dec"): "dec_deg", ("star", "dec_deg"): "dec"}
 
 
+def parse_value(text: str):
+    """The TOML value of an override's ``text`` (``--set key=text``), or the plain text
+    when it is not valid TOML."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
 def apply_overrides(raw: dict, overrides) -> dict:
     import copy
 
@@ -104,10 +113,7 @@ def apply_overrides(raw: dict, overrides) -> dict:
         if "=" not in item:
             raise ConfigError("--set", item, "must look like section.key=value")
         key, text = item.split("=", 1)
-        try:
-            value = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text
+        value = parse_value(text)
         node = raw
         parts = key.strip().split(".")
         for part in parts[:-1]:

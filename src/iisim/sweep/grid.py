@@ -13,12 +13,12 @@ depend on which worker ran it or in what order.
 from __future__ import annotations
 
 import itertools
-import tomllib
 from dataclasses import dataclass
 
 import numpy as np
 
 from iisim.errors import ConfigError
+from iisim.scenario.load import parse_value
 from iisim.scenario.sweep import is_scenario_key
 
 TARGET_KEY = "star.name"
@@ -44,15 +44,6 @@ def split_values(text: str) -> list[str]:
             start = i + 1
     out.append(text[start:].strip())
     return out
-
-
-def parse_value(text: str):
-    """The TOML value of ``text``, or the plain text when it is not valid TOML (as the
-    scenario loader reads ``--set`` values)."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
 
 
 def toml_text(value) -> str:

@@ -21,7 +21,7 @@ import numpy as np
 from astropy.table import Table
 
 from iisim.errors import ConfigError, DataError
-from iisim.sweep.grid import parse_value
+from iisim.scenario.load import parse_value
 
 SWEEP_TABLE = "sweep.ecsv"
 STATUS = ("ok", "error")

@@ -25,13 +25,16 @@ import json
 import os
 from pathlib import Path
 
+from iisim.io.lock import PARTIAL_TAG
+
 FORMAT = "iisim-manifest"
 VERSION = 1
 
+#: The nested-sampling checkpoint of a run directory (``iisim.io.rundir``).
+CHECKPOINT = ".dynesty-checkpoint.pkl"
 #: Files iisim writes while it works (the nested-sampling checkpoint, its record and
 #: dynesty's temporary copy), iisim's own though no manifest lists them.
-SCRATCH_PREFIXES = (".dynesty-checkpoint.pkl",)
-_STAGING = ".iisim-partial"
+SCRATCH_PREFIXES = (CHECKPOINT,)
 
 
 def sha256(path) -> str:
@@ -106,7 +109,7 @@ def build(directory, marker: str, files=None) -> dict:
     directory = Path(directory)
     if files is None:
         files = [rel for rel, is_dir in walk(directory)
-                 if not is_dir and Path(rel).name != _STAGING]
+                 if not is_dir and Path(rel).name != PARTIAL_TAG]
     listed = {name: describe_file(directory / name) for name in sorted(files)
               if name != marker}
     return {"format": FORMAT, "version": VERSION, "files": listed}
@@ -137,7 +140,7 @@ def read_marker(directory, marker: str) -> tuple[dict | None, str]:
 
 
 def is_scratch(name: str) -> bool:
-    return name == _STAGING or any(name.startswith(p) for p in SCRATCH_PREFIXES)
+    return name == PARTIAL_TAG or any(name.startswith(p) for p in SCRATCH_PREFIXES)
 
 
 def foreign_files(directory, content: dict, marker: str) -> list[str]:

@@ -53,7 +53,7 @@ from iisim.io.lock import PARTIAL_TAG, locked, remove_stale_partials
 OBSERVATIONS = "observations.ecsv"
 SCENARIO = "scenario.toml"
 RUN = "run.json"
-CHECKPOINT = ".dynesty-checkpoint.pkl"
+CHECKPOINT = manifest.CHECKPOINT
 
 #: Sections of a scenario that the simulated data do not depend on: they may change
 #: between ``simulate`` and ``infer``.

@@ -462,6 +462,7 @@ def _add_sweep_parser(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from iisim.scenario.campaign import MOON_RULE_NAMES
     from iisim.scenario.options import MODELS
 
     parser = argparse.ArgumentParser(
@@ -548,7 +549,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace an earlier plan in --out")
     p.add_argument("--telescopes", metavar="LIST", help="a subset, e.g. T1,T3,T4")
     p.add_argument("--instrument", help="a catalogue instrument (default the facility's)")
-    p.add_argument("--moon", default="any", choices=("any", "dark", "grey", "bright"),
+    p.add_argument("--moon", default="any", choices=MOON_RULE_NAMES,
                    help="Moon rule (default any; bright: illuminated fraction >= 0.5)")
     p.add_argument("--moon-max-illumination", type=float, metavar="F")
     p.add_argument("--moon-min-separation", type=float, metavar="DEG")

@@ -41,10 +41,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from iisim.errors import ConfigError, IisimWarning
+from iisim.geometry.ephemeris import MOON_RULES
 from iisim.scenario.fields import Validated, choice, integer, number, text
 
 SECONDS_PER_DAY = 86_400.0
-MOON_RULE_NAMES = ("any", "dark", "grey", "bright")   # iisim.geometry.ephemeris.MOON_RULES
+MOON_RULE_NAMES = tuple(MOON_RULES)    # any, dark, grey, bright
 DATE_RANGE_MIN_ALTITUDE_DEG = 30.0
 GRID_STEP_MIN = 5.0
 _DATE_RANGE_KEYS = ("from_date", "to_date", "sun_limit_deg", "moon", "moon_max_illumination",

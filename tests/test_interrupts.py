@@ -97,3 +97,13 @@ def test_the_command_line_handlers_are_its_own_and_leave_with_it(capsys):
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     assert main(["presets"]) == 0
     assert {s: signal.getsignal(s) for s in before} == before
+
+
+def test_a_second_ctrl_c_in_the_block_is_delivered_at_once():
+    with pytest.raises(KeyboardInterrupt):
+        with deferred_signals() as held:
+            os.kill(os.getpid(), signal.SIGINT)
+            assert held.pending == signal.SIGINT         # the first one waits
+            os.kill(os.getpid(), signal.SIGINT)           # the second does not
+            raise AssertionError("the second Ctrl-C did not interrupt the block")
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # restored

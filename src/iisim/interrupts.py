@@ -125,13 +125,10 @@ def deferred_signals():
         return
 
     def hold(signum, frame):
-        if state.pending is not None and signum == signal.SIGINT:
-            previous = state._previous.get(signum, signal.SIG_DFL)
-            state.pending = None
-            state._restore()
-            _deliver(signum, previous, frame)   # second Ctrl-C: do not wait
-            return
+        second = state.pending is not None and signum == signal.SIGINT
         state.pending = signum
+        if second:
+            state.deliver()                     # second Ctrl-C: do not wait
 
     # getsignal gives None for a handler not installed from Python: treat it as default
     state._previous = {s: signal.getsignal(s) or signal.SIG_DFL for s in SIGNALS}
